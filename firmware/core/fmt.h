@@ -1,0 +1,15 @@
+/* fmt.h - small integer formatting for reply lines (no printf on the AVR). */
+#ifndef FMT_H
+#define FMT_H
+
+#include <stdint.h>
+
+/* Writes v in decimal at dst, NUL-terminated; returns the characters written
+ * (without the NUL). dst needs 12 bytes. */
+uint8_t fmt_i32(char *dst, int32_t v);
+
+/* Writes v / 10^decimals with exactly `decimals` digits after the point,
+ * e.g. fmt_fixed(d, -1234, 2) -> "-12.34". dst needs 14 bytes. */
+uint8_t fmt_fixed(char *dst, int32_t v, uint8_t decimals);
+
+#endif

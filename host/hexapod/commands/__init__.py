@@ -1,0 +1,1 @@
+"""Subcommands of the ``hexapod`` CLI, one module each (see hexapod.cli)."""
