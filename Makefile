@@ -13,6 +13,9 @@ ROOT := $(abspath $(dir $(lastword $(MAKEFILE_LIST))))
 VENV := $(ROOT)/.venv
 PY := $(VENV)/bin/python
 JOBS ?= 2
+# Build folder (one per developer tree if you like: make BUILD=$PWD/build-x test).
+BUILD ?= $(ROOT)/build
+export HEXAPOD_BUILD := $(BUILD)
 APT_PACKAGES := gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev \
                 libgtest-dev cmake make g++ clang libclang-rt-14-dev pkg-config python3-venv
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -42,20 +45,20 @@ $(VENV)/.installed: host/pyproject.toml
 
 venv: $(VENV)/.installed
 
-build/avr/Makefile:
-	cmake -S . -B build/avr -DCMAKE_TOOLCHAIN_FILE=cmake/avr-gcc.cmake -DCMAKE_BUILD_TYPE=MinSizeRel
+$(BUILD)/avr/Makefile:
+	cmake -S . -B $(BUILD)/avr -DCMAKE_TOOLCHAIN_FILE=cmake/avr-gcc.cmake -DCMAKE_BUILD_TYPE=MinSizeRel
 
-build/native/Makefile:
-	cmake -S . -B build/native -DCMAKE_BUILD_TYPE=RelWithDebInfo
+$(BUILD)/native/Makefile:
+	cmake -S . -B $(BUILD)/native -DCMAKE_BUILD_TYPE=RelWithDebInfo
 
-firmware: apt build/avr/Makefile
-	cmake --build build/avr -j$(JOBS)
+firmware: apt $(BUILD)/avr/Makefile
+	cmake --build $(BUILD)/avr -j$(JOBS)
 
-native: apt build/native/Makefile
-	cmake --build build/native -j$(JOBS)
+native: apt $(BUILD)/native/Makefile
+	cmake --build $(BUILD)/native -j$(JOBS)
 
 test-native: native
-	ctest --test-dir build/native --output-on-failure --no-tests=error
+	ctest --test-dir $(BUILD)/native --output-on-failure --no-tests=error
 
 test-host: setup firmware native
 	$(PY) -m pytest
@@ -72,4 +75,4 @@ demo: setup firmware native
 	$(VENV)/bin/hexapod demo $(if $(PORT),--port $(PORT))
 
 clean:
-	rm -rf build
+	rm -rf $(BUILD)
