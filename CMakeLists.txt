@@ -40,5 +40,8 @@ else()
   if(EXISTS ${HEXAPOD_ROOT}/emulator/CMakeLists.txt)
     add_subdirectory(emulator)
   endif()
+  if(EXISTS ${HEXAPOD_ROOT}/bench/CMakeLists.txt)
+    add_subdirectory(bench)  # bench/simrun, when libsimavr is found
+  endif()
   add_subdirectory(tests/native)
 endif()

@@ -72,7 +72,7 @@ fuzz: apt
 	bash tests/fuzz/run.sh
 
 demo: setup firmware native
-	$(VENV)/bin/hexapod demo $(if $(PORT),--port $(PORT))
+	$(VENV)/bin/hexapod demo $(if $(PORT),--port $(PORT)) $(if $(OUT),--out $(OUT))
 
 clean:
 	rm -rf $(BUILD)

@@ -7,6 +7,15 @@ if(CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
   target_include_directories(hexapod.elf PRIVATE ${CORE_INCLUDES})
   target_compile_options(hexapod.elf PRIVATE ${HEXAPOD_WARNINGS})
   target_link_options(hexapod.elf PRIVATE -Wl,-Map,${CMAKE_BINARY_DIR}/hexapod.map)
+  # Flash (issue 6 budget): link-time optimisation across the whole program,
+  # shared register save/restore routines and relaxed calls/jumps. Measured
+  # 49.8 -> 45.2 KB; the bench ELFs keep the plain flags (their cycle counts
+  # compare code, not link settings).
+  option(HEXAPOD_AVR_LTO "firmware ELF with -flto -mcall-prologues --relax" ON)
+  if(HEXAPOD_AVR_LTO)
+    target_compile_options(hexapod.elf PRIVATE -flto -mcall-prologues)
+    target_link_options(hexapod.elf PRIVATE -flto -mcall-prologues -Os -Wl,--relax)
+  endif()
   set_target_properties(hexapod.elf PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
   # Budgets: flash is what the 2 KB bootloader leaves; static RAM (.data +

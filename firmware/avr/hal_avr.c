@@ -8,6 +8,7 @@
 #include <avr/eeprom.h>
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/sleep.h>
 #include <avr/wdt.h>
 #include <util/atomic.h>
 
@@ -18,6 +19,38 @@ static volatile uint16_t t1_overflows;
 static uint8_t reset_flags;
 
 ISR(TIMER1_OVF_vect) { t1_overflows++; }
+
+/* ---- control tick: Timer1 compare A, moved on by one period each time ---- */
+static volatile uint16_t tick_period_counts;
+static volatile uint8_t ticks_pending;
+
+ISR(TIMER1_COMPA_vect)
+{
+    OCR1A += tick_period_counts; /* no drift: the next compare is one period on */
+    if (ticks_pending < 255u) ticks_pending++;
+}
+
+void hal_tick_start(uint16_t hz)
+{
+    if (hz == 0) hz = 50;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        tick_period_counts = (uint16_t)((F_CPU / 8u) / hz); /* 2 MHz counts */
+        OCR1A = (uint16_t)(TCNT1 + tick_period_counts);
+        ticks_pending = 0;
+        TIFR1 = _BV(OCF1A);
+        TIMSK1 |= _BV(OCIE1A);
+    }
+}
+
+uint8_t hal_tick_take(void)
+{
+    uint8_t n;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        n = ticks_pending;
+        ticks_pending = 0;
+    }
+    return n;
+}
 
 /* Counts of 0.5 us since start, 32 bits (wraps every 35.8 minutes). */
 static uint32_t t1_counts(void)
@@ -119,6 +152,20 @@ uint16_t hal_host_tx_free(void)
     return f;
 }
 
+/* Idle sleep: every interrupt (tick, host byte, Timer1 overflow) wakes it. */
+void hal_idle(void)
+{
+    set_sleep_mode(SLEEP_MODE_IDLE);
+    cli();
+    if (ticks_pending == 0 && ring_used(&host_rx) == 0) {
+        sleep_enable();
+        sei(); /* the instruction after sei runs before any interrupt: no lost wake-up */
+        sleep_cpu();
+        sleep_disable();
+    }
+    sei();
+}
+
 /* ---- EEPROM and watchdog ------------------------------------------------ */
 void hal_eeprom_read(uint16_t addr, void *dst, uint16_t n)
 {
@@ -130,5 +177,7 @@ void hal_eeprom_write(uint16_t addr, const void *src, uint16_t n)
     eeprom_update_block(src, (void *)(uintptr_t)addr, n);
 }
 
-void hal_wdt_enable(void) { wdt_enable(WDTO_120MS); }
+/* 500 ms: `walk` checks a whole gait cycle before it starts (up to ~150 ms
+ * at 16 MHz); a hung loop still resets well within a second. */
+void hal_wdt_enable(void) { wdt_enable(WDTO_500MS); }
 void hal_wdt_kick(void) { wdt_reset(); }

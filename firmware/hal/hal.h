@@ -23,6 +23,15 @@ void hal_init(void);            /* clocks, timers, LED pin, interrupts on */
 uint32_t hal_micros(void);      /* monotonic microseconds, wraps at 2^32 */
 uint32_t hal_millis(void);      /* monotonic milliseconds, wraps at 2^32 */
 
+/* ---- control tick (Timer1 compare on the AVR) --------------------------- */
+/* Starts a periodic tick at hz (50, 100 or 200); restarting changes the rate. */
+void hal_tick_start(uint16_t hz);
+/* Ticks that fell due since the last call (0 = none yet); clears them. */
+uint8_t hal_tick_take(void);
+/* Sleeps until the next interrupt (tick, host byte, ...); returns at once
+ * when a tick is already pending. Never sleeps longer than one tick. */
+void hal_idle(void);
+
 /* ---- user LED (PB0) ----------------------------------------------------- */
 void hal_led_set(bool on);
 void hal_led_toggle(void);
@@ -56,7 +65,7 @@ void hal_eeprom_read(uint16_t addr, void *dst, uint16_t n);
 void hal_eeprom_write(uint16_t addr, const void *src, uint16_t n);
 
 /* ---- watchdog ----------------------------------------------------------- */
-void hal_wdt_enable(void);      /* about 120 ms; a hung loop resets */
+void hal_wdt_enable(void);      /* about 0.5 s; a hung loop resets */
 void hal_wdt_kick(void);
 /* true once after a reset caused by the watchdog. */
 bool hal_reset_was_watchdog(void);

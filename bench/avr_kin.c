@@ -1,0 +1,126 @@
+/*
+ * avr_kin.c - kinematics cycle counts on the ATmega644P (run by
+ * bench/10_kinematics.sh under simrun).
+ *
+ *   ik_leg        kin_leg_ik, mean over random reachable targets
+ *   ik_leg_max    its worst case over the same targets
+ *   ik_leg_float  the float baseline (bench/lib/kin_float.c) on the same targets
+ *   ik_speedup    ik_leg_float / ik_leg
+ *   fk_leg        kin_leg_fk, mean
+ *   ik_frame6     kin_pose_prepare + kin_frame (body transform, six legs, ticks),
+ *                 mean over random body poses and foot targets
+ *   pose_prepare, body_to_leg, joints_to_ticks: the parts of ik_frame6
+ */
+#include <stdint.h>
+
+#include "benchlib.h"
+#include "fixmath.h"
+#include "kin.h"
+#include "kin_float.h"
+
+#define N_TARGETS 200u
+#define N_FRAMES 100u
+
+/* Uniform integer in [lo, hi]. */
+static int16_t rand_between(int32_t lo, int32_t hi) {
+  uint32_t span = (uint32_t)(hi - lo + 1);
+  return (int16_t)(lo + (int32_t)(((bench_rand() & 0xFFFFu) * span) >> 16));
+}
+
+/* A reachable target: random joint angles inside the limits through FK. */
+static void random_target(kin_vec_q4mm_t *p) {
+  for (;;) {
+    kin_joints_bam_t q = {rand_between(FIX_DEG_TO_BAM(ROBOT_JOINTS_COXA_MIN_DEG), FIX_DEG_TO_BAM(ROBOT_JOINTS_COXA_MAX_DEG)),
+                          rand_between(FIX_DEG_TO_BAM(ROBOT_JOINTS_FEMUR_MIN_DEG), FIX_DEG_TO_BAM(ROBOT_JOINTS_FEMUR_MAX_DEG)),
+                          rand_between(FIX_DEG_TO_BAM(ROBOT_JOINTS_TIBIA_MIN_DEG), FIX_DEG_TO_BAM(ROBOT_JOINTS_TIBIA_MAX_DEG))};
+    kin_joints_bam_t back;
+    kin_leg_fk(&q, p);
+    if (kin_leg_ik(p, &back) == KIN_OK) return;
+  }
+}
+
+int main(void) {
+  bench_init();
+  uint32_t sum_fix = 0, sum_float = 0, max_fix = 0, sum_fk = 0, n_float = 0, wrong = 0;
+  for (uint16_t i = 0; i < N_TARGETS; i++) {
+    kin_vec_q4mm_t p;
+    kin_joints_bam_t q;
+    float qf[3];
+    random_target(&p);
+    uint32_t t0 = bench_cycles();
+    kin_leg_ik(&p, &q);
+    uint32_t c = bench_elapsed(t0);
+    sum_fix += c;
+    if (c > max_fix) max_fix = c;
+    float x = p.x * (1.0f / 16), y = p.y * (1.0f / 16), z = p.z * (1.0f / 16);
+    t0 = bench_cycles();
+    int st = kin_float_ik(x, y, z, qf);
+    c = bench_elapsed(t0);
+    if (st == 0) { /* the float test may disagree right at a limit */
+      sum_float += c;
+      n_float++;
+    }
+    kin_vec_q4mm_t back;
+    t0 = bench_cycles();
+    kin_leg_fk(&q, &back);
+    sum_fk += bench_elapsed(t0);
+    /* The AVR build (inline-assembly products) must still solve the target:
+     * FK(IK(p)) within 0.3 mm (5 Q4 units per axis). */
+    int16_t ex = (int16_t)(back.x - p.x), ey = (int16_t)(back.y - p.y), ez = (int16_t)(back.z - p.z);
+    if (ex > 5 || ex < -5 || ey > 5 || ey < -5 || ez > 5 || ez < -5) wrong++;
+  }
+
+  uint32_t sum_frame = 0, failed = 0, sum_pose = 0, sum_b2l = 0, sum_ticks = 0;
+  for (uint16_t i = 0; i < N_FRAMES; i++) {
+    kin_vec_q4mm_t t = {rand_between(-20 * 16, 20 * 16), rand_between(-20 * 16, 20 * 16),
+                        (int16_t)(KIN_STANCE_HEIGHT_Q4MM + rand_between(-15 * 16, 15 * 16))};
+    int16_t roll = rand_between(-FIX_DEG_TO_BAM(8.0), FIX_DEG_TO_BAM(8.0));
+    int16_t pitch = rand_between(-FIX_DEG_TO_BAM(8.0), FIX_DEG_TO_BAM(8.0));
+    int16_t yaw = rand_between(-FIX_DEG_TO_BAM(12.0), FIX_DEG_TO_BAM(12.0));
+    kin_vec_q4mm_t feet[KIN_NUM_LEGS];
+    for (uint8_t l = 0; l < KIN_NUM_LEGS; l++) {
+      kin_stance_foot_world(l, KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, &feet[l]);
+      feet[l].x = (int16_t)(feet[l].x + rand_between(-20 * 16, 20 * 16));
+      feet[l].y = (int16_t)(feet[l].y + rand_between(-20 * 16, 20 * 16));
+      feet[l].z = rand_between(0, 30 * 16);
+    }
+    kin_pose_t pose;
+    uint16_t ticks[3 * KIN_NUM_LEGS];
+    uint8_t bad;
+    uint32_t t0 = bench_cycles();
+    kin_pose_prepare(&pose, &t, roll, pitch, yaw);
+    kin_status_t st = kin_frame(&pose, feet, ticks, &bad);
+    uint32_t c = bench_elapsed(t0);
+    if (st == KIN_OK) sum_frame += c;
+    else failed++;
+    t0 = bench_cycles();
+    kin_pose_prepare(&pose, &t, roll, pitch, yaw);
+    sum_pose += bench_elapsed(t0);
+    kin_vec_q4mm_t leg;
+    kin_joints_bam_t q;
+    t0 = bench_cycles();
+    kin_body_to_leg(&pose, (uint8_t)(i % KIN_NUM_LEGS), &feet[i % KIN_NUM_LEGS], &leg);
+    sum_b2l += bench_elapsed(t0);
+    kin_leg_ik(&leg, &q);
+    t0 = bench_cycles();
+    kin_joints_to_ticks((uint8_t)(i % KIN_NUM_LEGS), &q, ticks);
+    sum_ticks += bench_elapsed(t0);
+  }
+  uint32_t n_frames = N_FRAMES - failed;
+
+  bench_report("ik_leg", "cycles", sum_fix / N_TARGETS);
+  bench_report("ik_leg_max", "cycles", max_fix);
+  bench_report("ik_leg_float", "cycles", n_float ? sum_float / n_float : 0);
+  bench_report_ratio("ik_speedup", "ratio", n_float ? sum_float / n_float : 0, sum_fix / N_TARGETS);
+  bench_report("fk_leg", "cycles", sum_fk / N_TARGETS);
+  bench_report("ik_frame6", "cycles", n_frames ? sum_frame / n_frames : 0);
+  bench_report("ik_frame6_rejected", "frames", failed);
+  bench_report("pose_prepare", "cycles", sum_pose / N_FRAMES);
+  bench_report("body_to_leg", "cycles", sum_b2l / N_FRAMES);
+  bench_report("joints_to_ticks", "cycles", sum_ticks / N_FRAMES);
+  if (wrong) {
+    bench_puts("kin: FK(IK(p)) off by more than 0.3 mm on the AVR build\n");
+    bench_exit(1);
+  }
+  bench_exit(n_frames && n_float ? 0 : 1);
+}
