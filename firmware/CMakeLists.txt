@@ -8,8 +8,9 @@ if(CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
   target_compile_options(hexapod.elf PRIVATE ${HEXAPOD_WARNINGS})
   target_link_options(hexapod.elf PRIVATE -Wl,-Map,${CMAKE_BINARY_DIR}/hexapod.map)
   # Flash (issue 6 budget): link-time optimisation across the whole program,
-  # shared register save/restore routines and relaxed calls/jumps. Measured
-  # 49.8 -> 45.2 KB; the bench ELFs keep the plain flags (their cycle counts
+  # shared register save/restore routines and relaxed calls/jumps: about
+  # 4.5 KB less (-mcall-prologues is 2 KB of it, for ~1.5 % more cycles per
+  # control frame). The bench ELFs keep the plain flags (their cycle counts
   # compare code, not link settings).
   option(HEXAPOD_AVR_LTO "firmware ELF with -flto -mcall-prologues --relax" ON)
   if(HEXAPOD_AVR_LTO)
