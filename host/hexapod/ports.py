@@ -95,6 +95,13 @@ def open_link(args, *, check: bool | None = None):
     return lk
 
 
+def halt_after_interrupt(lk, stream) -> int:
+    """Ctrl-C while the robot moves: send ``!``, say whether it halted, return the exit status."""
+    ev = lk.halt(0.5)
+    print(f"interrupted: sent '!' ({'robot halted' if ev else 'no # halt event seen'})", file=stream)
+    return EXIT_INTERRUPTED
+
+
 def warn_if_other_robot(lk, stream) -> None:
     """The firmware was built from another robot description: say so, do not refuse."""
     from . import robot as robot_mod

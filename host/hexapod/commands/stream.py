@@ -61,10 +61,7 @@ def run(args) -> int:
             res = stream_script(lk, steps, window=args.window, on_progress=progress, on_event=event,
                                 heartbeat_s=args.heartbeat, reply_timeout_s=args.timeout)
         except KeyboardInterrupt:
-            ev = lk.halt(0.5)
-            print(f"interrupted: sent '!' ({'robot halted' if ev else 'no # halt event seen'})",
-                  file=sys.stderr)
-            return ports.EXIT_INTERRUPTED
+            return ports.halt_after_interrupt(lk, sys.stderr)
         except LinkError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return ports.EXIT_LINK

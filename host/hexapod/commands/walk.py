@@ -53,10 +53,7 @@ def run(args) -> int:
                                     since_t_s=since) is None:
                     pass
         except KeyboardInterrupt:
-            ev = lk.halt(0.5)
-            print(f"interrupted: sent '!' ({'robot halted' if ev else 'no # halt event seen'})",
-                  file=sys.stderr)
-            return ports.EXIT_INTERRUPTED
+            return ports.halt_after_interrupt(lk, sys.stderr)
         except CommandError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return ports.EXIT_ERROR_REPLY
