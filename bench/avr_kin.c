@@ -10,16 +10,23 @@
  *   ik_frame6     kin_pose_prepare + kin_frame (body transform, six legs, ticks),
  *                 mean over random body poses and foot targets
  *   pose_prepare, body_to_leg, joints_to_ticks: the parts of ik_frame6
+ *   kin_fast_path_mismatch  AVR-only code against the portable C: the
+ *                 assembly body transform on random poses and feet (near the
+ *                 stance and anywhere in int16, so every error path runs; how
+ *                 many were rejected is kin_fast_path_b2l_rejected) and the
+ *                 fused fix_sincos_q15; any difference fails the bench
  */
 #include <stdint.h>
 
 #include "benchlib.h"
 #include "fixmath.h"
 #include "kin.h"
+#include "kin_batch.h"
 #include "kin_float.h"
 
 #define N_TARGETS 200u
 #define N_FRAMES 100u
+#define N_CHECKS 3000u
 
 /* Uniform integer in [lo, hi]. */
 static int16_t rand_between(int32_t lo, int32_t hi) {
@@ -37,6 +44,39 @@ static void random_target(kin_vec_q4mm_t *p) {
     kin_leg_fk(&q, p);
     if (kin_leg_ik(p, &back) == KIN_OK) return;
   }
+}
+
+/* The assembly body transform (the firmware's) against the portable C on
+ * random poses and feet: near the stance, then anywhere in int16 so that
+ * every overflow path is taken. Returns the number of disagreements. */
+static uint32_t b2l_rejected;
+static uint32_t check_body_to_leg(void) {
+  uint32_t bad = 0;
+  for (uint16_t i = 0; i < N_CHECKS; i++) {
+    uint8_t wide = (uint8_t)(i & 3u) == 3u, leg = (uint8_t)(i % KIN_NUM_LEGS);
+    int32_t span = wide ? 32767 : 400 * 16;
+    kin_vec_q4mm_t t = {rand_between(-span, span), rand_between(-span, span), rand_between(-span, span)};
+    kin_vec_q4mm_t f = {rand_between(-span, span), rand_between(-span, span), rand_between(-span, span)};
+    kin_pose_t pose;
+    kin_pose_prepare(&pose, &t, (int16_t)bench_rand(), (int16_t)bench_rand(), (int16_t)bench_rand());
+    int16_t a[3] = {0, 0, 0}, b[3] = {0, 0, 0};
+    kin_status_t sa = kin_b2l_q6_c(&pose, leg, &f, a);
+    kin_status_t sb = kin_b2l_q6_fast(&pose, leg, &f, b);
+    if (sa != sb || (sa == KIN_OK && (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]))) bad++;
+    if (sa != KIN_OK) b2l_rejected++;
+  }
+  return bad;
+}
+
+/* fix_sincos_q15 (one quadrant reduction) against fix_sin_q15/fix_cos_q15. */
+static uint32_t check_sincos(void) {
+  uint32_t bad = 0;
+  for (uint32_t a = 0; a < 65536u; a += 7u) {
+    int16_t s, c;
+    fix_sincos_q15((int16_t)(uint16_t)a, &s, &c);
+    if (s != fix_sin_q15((int16_t)(uint16_t)a) || c != fix_cos_q15((int16_t)(uint16_t)a)) bad++;
+  }
+  return bad;
 }
 
 int main(void) {
@@ -118,6 +158,14 @@ int main(void) {
   bench_report("pose_prepare", "cycles", sum_pose / N_FRAMES);
   bench_report("body_to_leg", "cycles", sum_b2l / N_FRAMES);
   bench_report("joints_to_ticks", "cycles", sum_ticks / N_FRAMES);
+  /* After the timed loops, so that they see the same random inputs as before. */
+  uint32_t b2l_mismatch = check_body_to_leg() + check_sincos();
+  bench_report("kin_fast_path_mismatch", "count", b2l_mismatch);
+  bench_report("kin_fast_path_b2l_rejected", "cases", b2l_rejected); /* of N_CHECKS: error paths taken */
+  if (b2l_mismatch) {
+    bench_puts("kin: assembly body transform or fused sincos differs from the portable C\n");
+    bench_exit(1);
+  }
   if (wrong) {
     bench_puts("kin: FK(IK(p)) off by more than 0.3 mm on the AVR build\n");
     bench_exit(1);

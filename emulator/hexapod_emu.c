@@ -34,7 +34,9 @@
 #include <avr_uart.h>
 #include <sim_avr.h>
 #include <sim_elf.h>
+#include <sim_interrupts.h>
 #include <sim_irq.h>
+#include <sim_regbit.h>
 
 #include "robot_config.h"
 #include "vbus.h"
@@ -210,6 +212,36 @@ static int open_pty(char *path, size_t path_len)
     return fd;
 }
 
+/* ---- TX-complete interrupts as level interrupts ----------------------------
+ * On the chip, a set TXCn flag interrupts as soon as TXCIEn is set. simavr
+ * only queues an interrupt when the flag is raised while enabled. The bus
+ * driver enables TXCIE1 a few instructions after writing the last byte; when
+ * its UDRE interrupt had waited behind another one (a host byte), simavr can
+ * end that byte in between: the flag stays set, the interrupt never runs, the
+ * bus stays in transmit mode and every servo "does not answer". */
+#define VECT_USART0_TX 22u /* ATmega644P vector numbers */
+#define VECT_USART1_TX 30u
+static avr_int_vector_t *txc_vector[2];
+
+static void txc_find_vectors(void)
+{
+    for (uint8_t i = 0; i < avr->interrupts.vector_count; i++) {
+        avr_int_vector_t *v = avr->interrupts.vector[i];
+        if (v->vector == VECT_USART0_TX) txc_vector[0] = v;
+        if (v->vector == VECT_USART1_TX) txc_vector[1] = v;
+    }
+    if (!txc_vector[1]) fprintf(stderr, "hexapod_emu: simavr registered no USART1 TX interrupt\n");
+}
+
+static void txc_level_check(void)
+{
+    for (unsigned i = 0; i < 2; i++) {
+        avr_int_vector_t *v = txc_vector[i];
+        if (v && !v->pending && avr_regbit_get(avr, v->raised) && avr_regbit_get(avr, v->enable))
+            avr_raise_interrupt(avr, v);
+    }
+}
+
 /* ---- stack painting -------------------------------------------------------- */
 static void stack_paint(const elf_firmware_t *fw)
 {
@@ -383,6 +415,7 @@ int main(int argc, char **argv)
     avr->log = LOG_ERROR;
     avr_load_firmware(avr, &fw);
     stack_paint(&fw);
+    txc_find_vectors();
 
     if (log_path) {
         bus_log = fopen(log_path, "w");
@@ -458,6 +491,7 @@ int main(int argc, char **argv)
                 resets++;
                 if (avr->data[0x54] & 0x08) wdt_resets++; /* MCUSR.WDRF */
             }
+            txc_level_check();
             if (bus) bus_pump();
             if (state == cpu_Done || state == cpu_Crashed) break;
         }

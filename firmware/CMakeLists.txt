@@ -14,8 +14,12 @@ if(CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
   # compare code, not link settings).
   option(HEXAPOD_AVR_LTO "firmware ELF with -flto -mcall-prologues --relax" ON)
   if(HEXAPOD_AVR_LTO)
-    target_compile_options(hexapod.elf PRIVATE -flto -mcall-prologues)
-    target_link_options(hexapod.elf PRIVATE -flto -mcall-prologues -Os -Wl,--relax)
+    # Inlining only of the tiniest functions, X kept as a plain pointer and
+    # loop invariants left in place: about 1.4 KB less flash, ~1.5 % more
+    # cycles per app frame (bench/40_app.sh).
+    set(AVR_SIZE_FLAGS -flto -mcall-prologues -finline-limit=3 -mstrict-X -fno-move-loop-invariants)
+    target_compile_options(hexapod.elf PRIVATE ${AVR_SIZE_FLAGS})
+    target_link_options(hexapod.elf PRIVATE ${AVR_SIZE_FLAGS} -Os -Wl,--relax)
   endif()
   set_target_properties(hexapod.elf PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 

@@ -67,7 +67,8 @@ static uint32_t t1_counts(void)
 }
 
 uint32_t hal_micros(void) { return t1_counts() >> 1; }
-uint32_t hal_millis(void) { return hal_micros() / 1000u; }
+/* Out of line: a 32-bit division, called from many cold paths. */
+__attribute__((noinline)) uint32_t hal_millis(void) { return hal_micros() / 1000u; }
 
 void hal_init(void)
 {

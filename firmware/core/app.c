@@ -124,7 +124,7 @@ static void event_fault(const health_report_t *r)
         out_kv_i32(FSTR("load"), r->load_raw & 0x3FFu);
     } else if (r->kind == HEALTH_BUS) {
         out_key(FSTR("result"));
-        out_str(dxl_result_name(r->result));
+        out_fstr(dxl_result_name(r->result));
     }
     out_end_event();
 }
@@ -231,10 +231,12 @@ static void frame_motion(void)
  * READ waits for its reply, so it runs after the frame, once the bus is
  * free (health_step). */
 static bool health_due;
+static uint32_t frame_start_us; /* when the last frame began */
 
 void app_frame(void)
 {
     uint32_t t0 = hal_micros();
+    frame_start_us = t0;
     if (g_app.torque_on) app_send_goal();
     frame_motion();
     check_link_timeout();
@@ -271,12 +273,25 @@ void app_host_byte(uint8_t c)
     }
 }
 
+/* A piece of a gait check or start (JOB_WALK, JOB_GAIT) starts only when it
+ * ends before the next tick, so it never delays a frame: pieces take at most
+ * about 1.1 ms on the AVR (one IK, a leg's end rates, a stability margin or
+ * one stage of a first swing), with room to spare. */
+#define GAIT_PIECE_MAX_US 1600u
+
+static bool job_may_run(void)
+{
+    if (g_app.job != JOB_WALK && g_app.job != JOB_GAIT) return true;
+    uint32_t period_us = 1000000u / g_settings.frame_hz;
+    return (uint32_t)(hal_micros() - frame_start_us) + GAIT_PIECE_MAX_US < period_us;
+}
+
 static bool poll_host(void)
 {
     bool did = false;
     if (g_app.job != JOB_NONE) {
         /* One line of the job a pass; realtime characters are still read below. */
-        if (out_room() >= CMD_REPLY_RESERVE + CMD_OUT_MAX) {
+        if (out_room() >= CMD_REPLY_RESERVE + CMD_OUT_MAX && job_may_run()) {
             app_job_step();
             did = true;
         }

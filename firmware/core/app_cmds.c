@@ -29,6 +29,11 @@ static NOINLINE int32_t q4_to_dmm(int32_t q4) { return (q4 * 5 + (q4 >= 0 ? 4 : 
 static NOINLINE int16_t cdeg_to_bam(int32_t cdeg) { return (int16_t)((cdeg * 4096 + (cdeg >= 0 ? 1125 : -1125)) / 2250); }
 static NOINLINE int32_t bam_to_cdeg(int32_t bam) { return (bam * 1125 + (bam >= 0 ? 1024 : -1024)) / 2048; }
 
+/* Texts used by more than one reply (one flash copy each). */
+static const FLASH char s_not_whole[] = "not a whole number: ";
+static const FLASH char s_present_outside[] = "present position outside joint limits";
+static const FLASH char s_unknown_setting[] = "unknown setting (get lists them)";
+
 /* ---- argument helpers: each prints its own error and returns false ------- */
 static bool arg_fixed(const char *s, uint8_t decimals, int32_t lo, int32_t hi, int32_t *out)
 {
@@ -58,13 +63,53 @@ static bool arg_int(const char *s, int32_t lo, int32_t hi, int32_t *out)
 {
     if (strchr(s, '.')) {
         out_error_begin(2);
-        out_fstr(FSTR("not a whole number: "));
+        out_fstr(s_not_whole);
         out_str(s);
         out_end();
         return false;
     }
     return arg_fixed(s, 0, lo, hi, out);
 }
+
+/* One argument's kind and range: a decimal number with `decimals` places
+ * (0 with whole = a whole number only), lo..hi in those units. */
+typedef struct {
+    int32_t lo, hi;
+    uint8_t decimals;
+    bool whole;
+} arg_spec_t;
+
+/* Parses argv[0..n-1] by spec into out[]; the first bad one prints its error. */
+static bool parse_args(char **argv, uint8_t n, const FLASH arg_spec_t *spec, int32_t *out)
+{
+    for (uint8_t i = 0; i < n; i++) {
+        const FLASH arg_spec_t *a = &spec[i];
+        bool good = a->whole ? arg_int(argv[i], a->lo, a->hi, &out[i])
+                             : arg_fixed(argv[i], a->decimals, a->lo, a->hi, &out[i]);
+        if (!good) return false;
+    }
+    return true;
+}
+
+/* Argument tables of the commands with numbers (shared/protocol.md ranges). */
+static const FLASH arg_spec_t WALK_ARGS[6] = {
+    {0, 2000, 1, false},        /* length, mm */
+    {1, 1000, 1, false},        /* height, mm */
+    {200, 60000, 3, false},     /* period, s */
+    {0, 10000, 0, true},        /* cycles */
+    {-36000, 36000, 2, false},  /* heading, deg */
+    {-9000, 9000, 2, false},    /* turn, deg per cycle */
+};
+static const FLASH arg_spec_t POSE_ARGS[6] = {
+    {-800, 800, 1, false}, {-800, 800, 1, false}, {-800, 800, 1, false},
+    {-4500, 4500, 2, false}, {-4500, 4500, 2, false}, {-4500, 4500, 2, false},
+};
+static const FLASH arg_spec_t IK_ARGS[3] = {
+    {-5000, 5000, 1, false}, {-5000, 5000, 1, false}, {-5000, 5000, 1, false},
+};
+static const FLASH arg_spec_t FK_ARGS[3] = {
+    {-18000, 18000, 2, false}, {-18000, 18000, 2, false}, {-18000, 18000, 2, false},
+};
 
 /* ---- state guards ------------------------------------------------------------ */
 static bool motion_busy(void)
@@ -98,25 +143,21 @@ static bool guard_not_busy(void)
 
 static void reply_dxl_error(dxl_result_t r, uint8_t id)
 {
-    if (r == DXL_TIMEOUT || r == DXL_ECHO) {
-        out_error_begin(9);
-        out_fstr(FSTR("servo "));
-        out_i32(id);
+    bool silent = r == DXL_TIMEOUT || r == DXL_ECHO;
+    bool servo = r == DXL_SERVO_ERROR;
+    out_error_begin(silent ? 9 : servo ? 10 : 11);
+    out_fstr(silent || servo ? FSTR("servo ") : FSTR("bus error with servo "));
+    out_i32(id);
+    if (silent) {
         out_fstr(FSTR(" did not answer"));
-    } else if (r == DXL_SERVO_ERROR) {
+    } else if (servo) {
         char bits[40];
         dxl_format_error(bits, sizeof bits, g_bus.last_error);
-        out_error_begin(10);
-        out_fstr(FSTR("servo "));
-        out_i32(id);
         out_fstr(FSTR(" reported "));
         out_str(bits);
     } else {
-        out_error_begin(11);
-        out_fstr(FSTR("bus error with servo "));
-        out_i32(id);
         out_fstr(FSTR(": "));
-        out_str(dxl_result_name(r));
+        out_fstr(dxl_result_name(r));
     }
     out_end();
 }
@@ -168,7 +209,7 @@ static bool start_posture(int16_t radius_q4mm, int16_t height_q4mm, const kin_po
     if (!g_app.torque_on) {
         /* Goal = present first, so switching torque on does not jerk. */
         if (!app_send_goal()) {
-            out_error(6, FSTR("present position outside joint limits"));
+            out_error(6, s_present_outside);
             posture_cancel();
             return false;
         }
@@ -190,10 +231,16 @@ static bool start_posture(int16_t radius_q4mm, int16_t height_q4mm, const kin_po
 /* ---- handlers ---------------------------------------------------------------- */
 typedef void (*handler_t)(uint8_t argc, char **argv);
 
-static void ok(void)
+/* Starts an `ok` line (one copy of the text and of the call pair). */
+static void ok_begin(void)
 {
     out_begin();
     out_fstr(FSTR("ok"));
+}
+
+static void ok(void)
+{
+    ok_begin();
     out_end();
 }
 
@@ -249,8 +296,7 @@ static void c_stats(uint8_t argc, char **argv)
     (void)argc; (void)argv;
     const app_stats_t *s = app_stats();
     uint32_t avg_us = s->window_frames ? s->busy_us_sum / s->window_frames : 0;
-    out_begin();
-    out_fstr(FSTR("ok"));
+    ok_begin();
     out_kv_i32(FSTR("frames"), (int32_t)s->window_frames);
     out_kv_i32(FSTR("overruns"), (int32_t)s->overruns);
     out_kv_i32(FSTR("frame_us"), (int32_t)avg_us);
@@ -309,7 +355,7 @@ static void c_torque(uint8_t argc, char **argv)
         /* Hold where the servos are now. */
         if (!read_present_joints()) return;
         if (!app_ticks_within_limits(g_app.ticks)) {
-            out_error(6, FSTR("present position outside joint limits"));
+            out_error(6, s_present_outside);
             return;
         }
         app_send_goal();
@@ -334,6 +380,21 @@ static bool parse_gait(const char *s, uint8_t *type)
     return true;
 }
 
+/* `walk` may start or change the walk now (else prints why not). */
+static bool walk_allowed(void)
+{
+    if (!guard_motion_allowed()) return false;
+    if (g_app.state == APP_MOVING || g_app.state == APP_STOPPING) {
+        out_error(8, FSTR("busy: wait for the move or the stop to finish"));
+        return false;
+    }
+    if (g_app.state != APP_WALKING && !(g_app.state == APP_STANDING && g_app.at_stance)) {
+        out_error(8, FSTR("not standing in the stance: send stand first"));
+        return false;
+    }
+    return true;
+}
+
 static void reply_gait_error(gait_status_t st)
 {
     switch (st) {
@@ -343,6 +404,26 @@ static void reply_gait_error(gait_status_t st)
     case GAIT_ERR_STATE: out_error(8, FSTR("busy: gait cannot change now")); break;
     default: out_error(3, FSTR("gait parameters out of range")); break;
     }
+}
+
+/* The end of `gait`: new parameters while walking (checked), or for the next walk. */
+static void gait_apply(const gait_params_t *p)
+{
+    if (g_app.state == APP_WALKING) {
+        gait_status_t st = gait_set_params(p);
+        if (st != GAIT_OK) {
+            reply_gait_error(st);
+            return;
+        }
+    } else if (g_app.state == APP_STOPPING) {
+        out_error(8, FSTR("busy: stopping"));
+        return;
+    }
+    g_app.gait = *p;
+    out_begin();
+    out_fstr(FSTR("ok gait="));
+    out_fstr(gait_name(p->type));
+    out_end();
 }
 
 static void c_gait(uint8_t argc, char **argv)
@@ -356,41 +437,24 @@ static void c_gait(uint8_t argc, char **argv)
     gait_params_t p = g_app.gait;
     p.type = type;
     if (g_app.state == APP_WALKING) {
-        gait_status_t st = gait_set_params(&p);
-        if (st != GAIT_OK) {
-            reply_gait_error(st);
-            return;
-        }
-    } else if (g_app.state == APP_STOPPING) {
-        out_error(8, FSTR("busy: stopping"));
+        /* Checked in pieces between frames (job_check), then applied. */
+        gait_check_begin(&p);
+        g_app.job = JOB_GAIT;
+        g_app.job_pos = 0;
         return;
     }
-    g_app.gait = p;
-    out_begin();
-    out_fstr(FSTR("ok gait="));
-    out_fstr(gait_name(type));
-    out_end();
+    gait_apply(&p);
 }
 
 static void c_walk(uint8_t argc, char **argv)
 {
-    int32_t len_dmm, height_dmm, period_ms, cycles = 0, heading_cdeg = 0, turn_cdeg = 0;
-    if (!arg_fixed(argv[1], 1, 0, 2000, &len_dmm) || !arg_fixed(argv[2], 1, 1, 1000, &height_dmm) ||
-        !arg_fixed(argv[3], 3, 200, 60000, &period_ms))
-        return;
-    if (argc > 4 && !arg_int(argv[4], 0, 10000, &cycles)) return;
-    if (argc > 5 && !arg_fixed(argv[5], 2, -36000, 36000, &heading_cdeg)) return;
-    if (argc > 6 && !arg_fixed(argv[6], 2, -9000, 9000, &turn_cdeg)) return;
-    if (!guard_motion_allowed()) return;
-    if (g_app.state == APP_MOVING || g_app.state == APP_STOPPING) {
-        out_error(8, FSTR("busy: wait for the move or the stop to finish"));
-        return;
-    }
-    bool walking = g_app.state == APP_WALKING;
-    if (!walking && !(g_app.state == APP_STANDING && g_app.at_stance)) {
-        out_error(8, FSTR("not standing in the stance: send stand first"));
-        return;
-    }
+    /* length (0.1 mm), height (0.1 mm), period (ms), cycles, heading and
+     * turn (0.01 deg); the optional ones default to 0. */
+    int32_t v[6] = {0, 0, 0, 0, 0, 0};
+    if (!parse_args(argv + 1, (uint8_t)(argc - 1u), WALK_ARGS, v)) return;
+    int32_t len_dmm = v[0], height_dmm = v[1], period_ms = v[2], cycles = v[3];
+    int32_t heading_cdeg = v[4], turn_cdeg = v[5];
+    if (!walk_allowed()) return;
     uint8_t vbat = health_vbat_dv();
     if (vbat && vbat < g_settings.vbat_min_dv) {
         out_error_begin(13);
@@ -409,24 +473,74 @@ static void c_walk(uint8_t argc, char **argv)
                                 : heading_cdeg < -18000 ? heading_cdeg + 36000 : heading_cdeg);
     p.turn_bam = cdeg_to_bam(turn_cdeg);
     p.frame_hz = g_settings.frame_hz;
-    int16_t margin = 0;
-    gait_status_t st = gait_check(&p, &margin);
-    if (st == GAIT_OK) st = walking ? gait_set_params(&p) : gait_start(&p);
+    /* The checks (tens of ms) run in pieces between frames, then the start
+     * (one swing stage a piece) or the change: job_check. */
+    gait_check_begin(&p);
+    g_app.job = JOB_WALK;
+    g_app.job_pos = 0;
+    g_app.job_cycles = (uint16_t)cycles;
+}
+
+/* The end of `walk`: bookkeeping and the final line, or the error. */
+static void walk_done(gait_status_t st)
+{
+    g_app.job = JOB_NONE;
     if (st != GAIT_OK) {
         reply_gait_error(st);
         return;
     }
-    g_app.gait = p;
+    const gait_params_t *p = gait_check_params();
+    g_app.gait = *p;
     g_app.state = APP_WALKING;
     g_app.at_stance = false;
     g_app.link_fault_sent = false;
-    uint16_t steps = (uint16_t)cycles * gait_steps_per_cycle(p.type);
-    g_app.walk_steps_limit = cycles ? (uint16_t)(gait_step() + steps) : 0;
-    out_begin();
-    out_fstr(FSTR("ok"));
+    uint16_t steps = (uint16_t)(g_app.job_cycles * gait_steps_per_cycle(p->type));
+    g_app.walk_steps_limit = g_app.job_cycles ? (uint16_t)(gait_step() + steps) : 0;
+    ok_begin();
     out_kv_i32(FSTR("frames_per_step"), gait_frames_per_step());
-    out_kv_fixed(FSTR("margin"), q4_to_dmm(margin), 1);
+    out_kv_fixed(FSTR("margin"), q4_to_dmm(gait_check_margin_q4mm()), 1);
     out_end();
+}
+
+/* One piece of a `walk` or `gait` check, start or change (JOB_WALK,
+ * JOB_GAIT); the state is checked again every piece (a halt, a fault or the
+ * end of the walk may come between). false when finished. */
+static bool job_check(void)
+{
+    gait_status_t st;
+    bool walk = g_app.job == JOB_WALK;
+    if (walk && !walk_allowed()) {
+        /* A start under way was abandoned by the halt or fault (gait_halt). */
+        g_app.job = JOB_NONE;
+        return false;
+    }
+    if (g_app.job_pos == 0) { /* checking */
+        if (gait_check_step(&st)) return true;
+        if (st != GAIT_OK) {
+            g_app.job = JOB_NONE;
+            reply_gait_error(st);
+            return false;
+        }
+        if (!walk) {
+            g_app.job = JOB_NONE;
+            gait_apply(gait_check_params());
+            return false;
+        }
+        if (g_app.state == APP_WALKING) {
+            walk_done(gait_set_params(gait_check_params()));
+            return false;
+        }
+        st = gait_start_begin(gait_check_params());
+        if (st != GAIT_OK) {
+            walk_done(st);
+            return false;
+        }
+        g_app.job_pos = 1; /* starting */
+        return true;
+    }
+    if (gait_start_step(&st)) return true;
+    walk_done(st);
+    return false;
 }
 
 static void c_stop(uint8_t argc, char **argv)
@@ -447,10 +561,7 @@ static void c_pose(uint8_t argc, char **argv)
 {
     (void)argc;
     int32_t v[6];
-    for (uint8_t i = 0; i < 3; i++)
-        if (!arg_fixed(argv[1 + i], 1, -800, 800, &v[i])) return;
-    for (uint8_t i = 3; i < 6; i++)
-        if (!arg_fixed(argv[1 + i], 2, -4500, 4500, &v[i])) return;
+    if (!parse_args(argv + 1, 6, POSE_ARGS, v)) return;
     if (!guard_not_busy() || !guard_motion_allowed()) return;
     if (g_app.state != APP_STANDING) {
         out_error(8, FSTR("not standing: send stand first"));
@@ -478,21 +589,15 @@ static void c_ik(uint8_t argc, char **argv)
 {
     (void)argc;
     int32_t v[3];
-    for (uint8_t i = 0; i < 3; i++)
-        if (!arg_fixed(argv[1 + i], 1, -5000, 5000, &v[i])) return;
+    if (!parse_args(argv + 1, 3, IK_ARGS, v)) return;
     kin_vec_q4mm_t p = {dmm_to_q4(v[0]), dmm_to_q4(v[1]), dmm_to_q4(v[2])};
     kin_joints_bam_t q;
     kin_status_t st = kin_leg_ik(&p, &q);
-    if (st == KIN_OUT_OF_REACH) {
-        out_error(5, FSTR("target out of reach"));
-        return;
-    }
     if (st != KIN_OK) {
-        out_error(6, FSTR("target outside joint limits"));
+        reply_posture_error(st == KIN_OUT_OF_REACH ? POSTURE_ERR_UNREACHABLE : POSTURE_ERR_JOINT_LIMIT);
         return;
     }
-    out_begin();
-    out_fstr(FSTR("ok"));
+    ok_begin();
     out_kv_fixed(FSTR("t1"), bam_to_cdeg(q.t1), 2);
     out_kv_fixed(FSTR("t2"), bam_to_cdeg(q.t2), 2);
     out_kv_fixed(FSTR("t3"), bam_to_cdeg(q.t3), 2);
@@ -503,13 +608,11 @@ static void c_fk(uint8_t argc, char **argv)
 {
     (void)argc;
     int32_t v[3];
-    for (uint8_t i = 0; i < 3; i++)
-        if (!arg_fixed(argv[1 + i], 2, -18000, 18000, &v[i])) return;
+    if (!parse_args(argv + 1, 3, FK_ARGS, v)) return;
     kin_joints_bam_t q = {cdeg_to_bam(v[0]), cdeg_to_bam(v[1]), cdeg_to_bam(v[2])};
     kin_vec_q4mm_t p;
     kin_leg_fk(&q, &p);
-    out_begin();
-    out_fstr(FSTR("ok"));
+    ok_begin();
     out_kv_fixed(FSTR("x"), q4_to_dmm(p.x), 1);
     out_kv_fixed(FSTR("y"), q4_to_dmm(p.y), 1);
     out_kv_fixed(FSTR("z"), q4_to_dmm(p.z), 1);
@@ -535,8 +638,7 @@ static void c_servo(uint8_t argc, char **argv)
             reply_dxl_error(r, (uint8_t)id);
             return;
         }
-        out_begin();
-        out_fstr(FSTR("ok"));
+        ok_begin();
         out_kv_i32(FSTR("id"), id);
         out_kv_i32(FSTR("pos"), h.position_ticks);
         out_kv_fixed(FSTR("volt"), h.voltage_dv, 1);
@@ -570,8 +672,7 @@ static void c_servo(uint8_t argc, char **argv)
     g_app.ticks[i] = (uint16_t)goal;
     app_sync_joints_from_ticks();
     g_app.at_stance = false;
-    out_begin();
-    out_fstr(FSTR("ok"));
+    ok_begin();
     out_kv_i32(FSTR("id"), id);
     out_kv_i32(FSTR("goal"), goal);
     out_end();
@@ -587,8 +688,7 @@ static void c_ping(uint8_t argc, char **argv)
         reply_dxl_error(r, (uint8_t)id);
         return;
     }
-    out_begin();
-    out_fstr(FSTR("ok"));
+    ok_begin();
     out_kv_i32(FSTR("id"), id);
     out_end();
 }
@@ -607,7 +707,7 @@ static void c_get(uint8_t argc, char **argv)
     if (argc == 2) {
         int32_t v;
         if (!settings_get(argv[1], &v)) {
-            out_error(2, FSTR("unknown setting (get lists them)"));
+            out_error(2, s_unknown_setting);
             return;
         }
         out_begin();
@@ -628,12 +728,12 @@ static void c_set(uint8_t argc, char **argv)
     (void)argc;
     int32_t v, old;
     if (!settings_get(argv[1], &old)) {
-        out_error(2, FSTR("unknown setting (get lists them)"));
+        out_error(2, s_unknown_setting);
         return;
     }
     if (!cmd_parse_int(argv[2], &v)) {
         out_error_begin(2);
-        out_fstr(FSTR("not a whole number: "));
+        out_fstr(s_not_whole);
         out_str(argv[2]);
         out_end();
         return;
@@ -805,6 +905,9 @@ void app_command(char *line)
 bool app_job_step(void)
 {
     switch (g_app.job) {
+    case JOB_WALK:
+    case JOB_GAIT:
+        return job_check();
     case JOB_HELP:
         if (g_app.job_pos < NUM_COMMANDS) {
             out_begin();
@@ -845,8 +948,7 @@ bool app_job_step(void)
             g_app.job_pos = (uint16_t)(last + 1u);
             return true;
         }
-        out_begin();
-        out_fstr(FSTR("ok"));
+        ok_begin();
         out_kv_i32(FSTR("found"), g_app.job_found);
         out_end();
         g_app.job = JOB_NONE;

@@ -11,8 +11,10 @@
 #include "health.h"
 
 /* Multi-line commands run as jobs: one step a loop pass, when the transmit
- * ring has room, so no command ever waits for the link. */
-typedef enum { JOB_NONE = 0, JOB_HELP, JOB_GET, JOB_SCAN } job_kind_t;
+ * ring has room, so no command ever waits for the link. `walk` and `gait`
+ * (while walking) run their gait checks as jobs too, a piece a pass, so the
+ * control frames keep their period (JOB_WALK: job_pos 0 checking, 1 starting). */
+typedef enum { JOB_NONE = 0, JOB_HELP, JOB_GET, JOB_SCAN, JOB_WALK, JOB_GAIT } job_kind_t;
 
 typedef struct {
     app_state_t state;
@@ -30,6 +32,7 @@ typedef struct {
     job_kind_t job;
     uint16_t job_pos;
     uint8_t job_found;
+    uint16_t job_cycles;                /* JOB_WALK: the walk's cycles (0 = endless) */
 } app_ctx_t;
 
 extern app_ctx_t g_app;

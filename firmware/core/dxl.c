@@ -28,26 +28,33 @@ void dxl_init(dxl_t *d)
     dxl_parser_reset(&d->rx);
 }
 
-const char *dxl_result_name(dxl_result_t r)
+const FLASH char *dxl_result_name(dxl_result_t r)
 {
     switch (r) {
-    case DXL_OK: return "ok";
-    case DXL_TIMEOUT: return "timeout";
-    case DXL_CHECKSUM: return "checksum";
-    case DXL_WRONG_ID: return "wrong id";
-    case DXL_BAD_LENGTH: return "bad length";
-    case DXL_ECHO: return "echo";
-    case DXL_SERVO_ERROR: return "servo error";
-    case DXL_BAD_ARG: return "bad argument";
-    default: return "unknown";
+    case DXL_OK: return FSTR("ok");
+    case DXL_TIMEOUT: return FSTR("timeout");
+    case DXL_CHECKSUM: return FSTR("checksum");
+    case DXL_WRONG_ID: return FSTR("wrong id");
+    case DXL_BAD_LENGTH: return FSTR("bad length");
+    case DXL_ECHO: return FSTR("echo");
+    case DXL_SERVO_ERROR: return FSTR("servo error");
+    case DXL_BAD_ARG: return FSTR("bad argument");
+    default: return FSTR("unknown");
     }
 }
 
-const char *dxl_error_bit_name(uint8_t bit)
+const FLASH char *dxl_error_bit_name(uint8_t bit)
 {
-    static const char *const names[7] = {"voltage", "angle limit", "overheat", "range",
-                                         "checksum", "overload", "instruction"};
-    return bit < 7u ? names[bit] : NULL;
+    switch (bit) {
+    case 0: return FSTR("voltage");
+    case 1: return FSTR("angle limit");
+    case 2: return FSTR("overheat");
+    case 3: return FSTR("range");
+    case 4: return FSTR("checksum");
+    case 5: return FSTR("overload");
+    case 6: return FSTR("instruction");
+    default: return NULL;
+    }
 }
 
 uint8_t dxl_format_error(char *out, uint8_t cap, uint8_t error_bits)
@@ -57,14 +64,14 @@ uint8_t dxl_format_error(char *out, uint8_t cap, uint8_t error_bits)
     bool any = false;
     for (uint8_t bit = 0; bit < 8u; bit++) {
         if (!(error_bits & (1u << bit))) continue;
-        const char *s = dxl_error_bit_name(bit);
-        if (s == NULL) s = "bit7";
+        const FLASH char *s = dxl_error_bit_name(bit);
+        if (s == NULL) s = FSTR("bit7");
         if (any && n + 1u < cap) out[n++] = ',';
         while (*s && n + 1u < cap) out[n++] = *s++;
         any = true;
     }
     if (!any) {
-        const char *s = "none";
+        const FLASH char *s = FSTR("none");
         while (*s && n + 1u < cap) out[n++] = *s++;
     }
     out[n] = '\0';

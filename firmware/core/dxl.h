@@ -20,6 +20,7 @@
 
 #include "dxl_packet.h"
 #include "dxl_parser.h"
+#include "flashstr.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -76,11 +77,11 @@ typedef struct {
 
 void dxl_init(dxl_t *d);
 /* Short, stable names: "ok", "timeout", "checksum", "wrong id", "bad length",
- * "echo", "servo error", "bad argument". */
-const char *dxl_result_name(dxl_result_t r);
+ * "echo", "servo error", "bad argument". In flash on the AVR (flashstr.h). */
+const FLASH char *dxl_result_name(dxl_result_t r);
 /* Name of one error bit (0..6): "voltage", "angle limit", "overheat", "range",
- * "checksum", "overload", "instruction"; NULL for bit 7 or more. */
-const char *dxl_error_bit_name(uint8_t bit);
+ * "checksum", "overload", "instruction"; NULL for bit 7 or more. In flash. */
+const FLASH char *dxl_error_bit_name(uint8_t bit);
 /* Writes the set bits' names joined by ',' into out (cap bytes, NUL
  * terminated, truncated to fit); "none" when no bit is set. Returns length. */
 uint8_t dxl_format_error(char *out, uint8_t cap, uint8_t error_bits);

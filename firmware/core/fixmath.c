@@ -107,9 +107,26 @@ int16_t fix_cos_q15(int16_t angle_bam) {
   return fix_sin_q15((int16_t)((uint16_t)angle_bam + 16384u));
 }
 
+/* +/-m for a magnitude m <= 32768, saturated to +/-32767 as fix_sin_q15. */
+static int16_t signed_q15(uint16_t m, uint8_t neg) {
+  if (m > 32767u) m = 32767u;
+  return neg ? (int16_t)-(int16_t)m : (int16_t)m;
+}
+
 void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
-  *sin_q15 = fix_sin_q15(angle_bam);
-  *cos_q15 = fix_cos_q15(angle_bam);
+  /* One quadrant reduction for both: the same bits as fix_sin_q15 and
+   * fix_cos_q15 (cos a = sin(a + 90 deg) moves one quadrant on). */
+  uint16_t u = (uint16_t)angle_bam;
+  uint16_t idx = u & 0x3FFFu;
+  uint8_t quadrant = (uint8_t)(u >> 14);
+  uint16_t sv = sin_quadrant(idx), cv = sin_quadrant((uint16_t)(16384u - idx));
+  if (quadrant & 1u) {
+    uint16_t t = sv;
+    sv = cv;
+    cv = t;
+  }
+  *sin_q15 = signed_q15(sv, (uint8_t)(quadrant & 2u));
+  *cos_q15 = signed_q15(cv, (uint8_t)((quadrant ^ (quadrant >> 1)) & 1u));
 }
 
 /* floor(num * 65536 / den) for 0 <= num <= den, 0 < den < 65536: restoring
@@ -239,13 +256,20 @@ static uint16_t asin_hbam(uint16_t u) {
   return (uint16_t)(a + (uint16_t)(((uint16_t)(k_asin_hbam[i + 1] - a) * frac + 128u) >> 8));
 }
 
+int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) {
+  /* asin of the smaller component: well conditioned (below 45 deg). */
+  uint16_t a = asin_hbam(small_q15);
+  if (octant & FIX_OCT_SWAP) a = (uint16_t)(32768u - a);
+  a = (uint16_t)((a + 1u) >> 1); /* bam, first quadrant */
+  if (octant & FIX_OCT_XNEG) a = (uint16_t)(32768u - a);
+  if (octant & FIX_OCT_YNEG) a = (uint16_t)-a;
+  return (int16_t)a;
+}
+
 int16_t fix_angle_sc_bam(int16_t sin_q15, int16_t cos_q15) {
   uint16_t as = sin_q15 < 0 ? (uint16_t)-sin_q15 : (uint16_t)sin_q15;
   uint16_t ac = cos_q15 < 0 ? (uint16_t)-cos_q15 : (uint16_t)cos_q15;
-  /* asin of the smaller component: well conditioned (below 45 deg). */
-  uint16_t a = as <= ac ? asin_hbam(as) : (uint16_t)(32768u - asin_hbam(ac));
-  a = (uint16_t)((a + 1u) >> 1); /* bam, first quadrant */
-  if (cos_q15 < 0) a = (uint16_t)(32768u - a);
-  if (sin_q15 < 0) a = (uint16_t)-a;
-  return (int16_t)a;
+  uint8_t oct = (uint8_t)((cos_q15 < 0 ? FIX_OCT_XNEG : 0) | (sin_q15 < 0 ? FIX_OCT_YNEG : 0));
+  if (as <= ac) return fix_angle_oct_bam(as, oct);
+  return fix_angle_oct_bam(ac, (uint8_t)(oct | FIX_OCT_SWAP));
 }

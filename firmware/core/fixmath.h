@@ -60,6 +60,16 @@ uint32_t fix_sqrt_frac_u32(uint32_t v, uint8_t frac_bits);
  * the vector's length is 1 within 5e-5). No division: one table lookup. */
 int16_t fix_angle_sc_bam(int16_t sin_q15, int16_t cos_q15);
 
+/* The same angle from the octant and the smaller component alone:
+ * small_q15 = min(|sin|, |cos|) in Q15, octant = FIX_OCT_SWAP when |sin| >
+ * |cos| (small_q15 is then |cos|), | FIX_OCT_XNEG when cos < 0, | FIX_OCT_YNEG
+ * when sin < 0. A caller with an unnormalised vector then scales one
+ * component instead of two. */
+#define FIX_OCT_SWAP 1u
+#define FIX_OCT_XNEG 2u
+#define FIX_OCT_YNEG 4u
+int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant);
+
 /* Reciprocal square root without division, for v >= 1 (0 is taken as 1):
  *   v       ~= u16 * 2^(16 + 2k)    (u16 in [2^14, 2^16), k <= 0)
  *   1/sqrt(v) = g_q14 * 2^-(30 + k) (relative error <= 7e-5)

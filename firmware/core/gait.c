@@ -33,6 +33,7 @@ typedef struct {
 
 static struct {
   bool walking, stopping, have_request;
+  bool starting;            /* between gait_start_begin and its last step */
   gait_params_t params, request;
   gait_timing_t timing;
   gait_ramp_t act, pend;
@@ -47,6 +48,7 @@ static struct {
   leg_state_t leg[KIN_NUM_LEGS];
 } g;
 
+GAIT_COLD_BEGIN
 const char *gait_status_text(gait_status_t s) {
   switch (s) {
     case GAIT_OK: return "ok";
@@ -72,11 +74,13 @@ void gait_defaults(gait_params_t *p) {
 
 static gait_status_t prepare_upto(uint8_t i, uint8_t stage);
 
+GAIT_COLD_END
 static gait_motion_t motion_at(uint32_t k) {
   if (g.pend_valid && k >= g.pend.k0) return gait_ramp_at(&g.pend, k);
   return gait_ramp_at(&g.act, k);
 }
 
+GAIT_COLD_BEGIN
 /* No motion at frame k or after. */
 static bool still_from(uint32_t k) {
   const gait_ramp_t *r = g.pend_valid ? &g.pend : &g.act;
@@ -93,12 +97,14 @@ static void ramp_make(gait_ramp_t *r, const gait_motion_t *from, const gait_moti
   r->inv_len_q24 = quintic_inv_q24(r->len);
 }
 
+GAIT_COLD_END
 static void foot_q4(const leg_state_t *l, int16_t z, kin_vec_q4mm_t *f) {
   f->x = (int16_t)((l->p_q16mm[0] + 2048) >> 12);
   f->y = (int16_t)((l->p_q16mm[1] + 2048) >> 12);
   f->z = z;
 }
 
+GAIT_COLD_BEGIN
 /* Lift-off pattern starting at frame ks with the leg on the ground longest. */
 static void schedule(uint32_t ks) {
   uint8_t oldest = 0;
@@ -137,21 +143,26 @@ static void apply_request(void) {
   g.have_request = false;
 }
 
-static void leg_reset(uint8_t i) {
+/* Leg i on the ground at the stance foot n (leg frame), joints q. */
+static void leg_reset(uint8_t i, const kin_vec_q4mm_t *n, const kin_joints_bam_t *q) {
   leg_state_t *l = &g.leg[i];
-  kin_vec_q4mm_t n;
-  kin_stance_foot_leg(KIN_STANCE_RADIUS_Q4MM, g.params.body_height_q4mm, &n);
-  l->p_q16mm[0] = (int32_t)n.x << 12;
-  l->p_q16mm[1] = (int32_t)n.y << 12;
-  kin_leg_ik(&n, &l->q); /* reachable: gait_check passed */
+  l->p_q16mm[0] = (int32_t)n->x << 12;
+  l->p_q16mm[1] = (int32_t)n->y << 12;
+  l->q = *q;
   l->swinging = false;
   l->prepared = 0;
   l->k_td = 0;
 }
 
-gait_status_t gait_start(const gait_params_t *p) {
+/* gait_check, unless p passed the last one. */
+static gait_status_t checked(const gait_params_t *p) {
+  return gait_check_passed(p) ? GAIT_OK : gait_check(p, 0);
+}
+
+gait_status_t gait_start_begin(const gait_params_t *p) {
   if (g.walking) return GAIT_ERR_STATE;
-  gait_status_t st = gait_check(p, 0);
+  g.starting = false;
+  gait_status_t st = checked(p);
   if (st != GAIT_OK) return st;
   g.params = *p;
   gait_timing(&g.params, &g.timing);
@@ -160,29 +171,58 @@ gait_status_t gait_start(const gait_params_t *p) {
   g.stopping = false;
   g.have_request = false;
   g.pend_valid = false;
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) leg_reset(i);
+  /* The stance foot is the same point in every leg frame: one IK. */
+  kin_vec_q4mm_t n;
+  kin_joints_bam_t q;
+  kin_stance_foot_leg(KIN_STANCE_RADIUS_Q4MM, g.params.body_height_q4mm, &n);
+  kin_leg_ik(&n, &q); /* reachable: gait_check passed */
+  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) leg_reset(i, &n, &q);
   gait_motion_t zero = {0, 0, 0}, to;
   gait_steady_motion(&g.params, &g.timing, &to);
   ramp_make(&g.act, &zero, &to, GAIT_START_FRAMES + 1u, g.timing.cycle_frames);
   schedule(GAIT_START_FRAMES);
-  /* The first swings are prepared here, not in the first frames: the body
-   * stands still until they lift off, so the plan is the same. */
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    if (g.leg[i].next_lo != GAIT_START_FRAMES) continue;
-    gait_status_t ps = prepare_upto(i, 2);
-    if (ps != GAIT_OK) return ps;
-  }
   g.support_mask = (uint8_t)((1u << KIN_NUM_LEGS) - 1u);
   g.cached.dx_q16mm = g.cached.dy_q16mm = g.cached.dpsi_q20rad = 1; /* none yet */
-  g.walking = true;
+  g.starting = true;
   return GAIT_OK;
+}
+
+/* The first swings are prepared before walking, not in the first frames
+ * (the body stands still until they lift off, so the plan is the same):
+ * one stage a call, legs in order. */
+bool gait_start_step(gait_status_t *result) {
+  if (!g.starting) {
+    *result = g.walking ? GAIT_OK : GAIT_ERR_STATE;
+    return false;
+  }
+  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
+    leg_state_t *l = &g.leg[i];
+    if (l->next_lo != GAIT_START_FRAMES || l->prepared >= 2) continue;
+    gait_status_t ps = prepare_upto(i, (uint8_t)(l->prepared + 1u));
+    if (ps == GAIT_OK) return true;
+    g.starting = false;
+    *result = ps;
+    return false;
+  }
+  g.starting = false;
+  g.walking = true;
+  *result = GAIT_OK;
+  return false;
+}
+
+gait_status_t gait_start(const gait_params_t *p) {
+  gait_status_t st = gait_start_begin(p);
+  if (st != GAIT_OK) return st;
+  while (gait_start_step(&st)) {
+  }
+  return st;
 }
 
 gait_status_t gait_set_params(const gait_params_t *p) {
   if (!g.walking || g.stopping) return GAIT_ERR_STATE;
   if (p->body_height_q4mm != g.params.body_height_q4mm || p->frame_hz != g.params.frame_hz)
     return GAIT_ERR_BAD_PARAM;
-  gait_status_t st = gait_check(p, 0);
+  gait_status_t st = checked(p);
   if (st != GAIT_OK) return st;
   g.request = *p;
   g.have_request = true;
@@ -200,10 +240,12 @@ gait_status_t gait_request_stop(void) {
 
 void gait_halt(void) {
   g.walking = false;
+  g.starting = false;
   g.stopping = false;
   g.have_request = false;
 }
 
+GAIT_COLD_END
 static bool same_motion(const gait_motion_t *a, const gait_motion_t *b) {
   return a->dx_q16mm == b->dx_q16mm && a->dy_q16mm == b->dy_q16mm && a->dpsi_q20rad == b->dpsi_q20rad;
 }
@@ -218,6 +260,7 @@ static const gait_leg_motion_t *cached_leg_motion(uint8_t i) {
   return &g.legm[i];
 }
 
+GAIT_COLD_BEGIN
 static void leg_motion_of(uint8_t i, const gait_motion_t *m, gait_rot_t *r, gait_leg_motion_t *c) {
   if (same_motion(m, &g.cached)) {
     *r = g.rot;
@@ -315,6 +358,7 @@ static gait_status_t lift_off(uint8_t i) {
   return GAIT_OK;
 }
 
+GAIT_COLD_END
 /* Frame of stage 2 of leg i's next swing: one frame before its lift-off,
  * two more for each lower-numbered leg lifting off with it; stage 1 is the
  * frame before that. */
@@ -325,6 +369,7 @@ static uint32_t prepare_frame(uint8_t i) {
   return k;
 }
 
+GAIT_COLD_BEGIN
 static bool at_neutral(uint8_t i) {
   kin_vec_q4mm_t n, f;
   kin_stance_foot_leg(KIN_STANCE_RADIUS_Q4MM, g.params.body_height_q4mm, &n);
@@ -333,6 +378,7 @@ static bool at_neutral(uint8_t i) {
   return dx >= -1 && dx <= 1 && dy >= -1 && dy <= 1;
 }
 
+GAIT_COLD_END
 static gait_status_t fail(gait_status_t st) {
   gait_halt();
   return st;
@@ -447,6 +493,7 @@ gait_status_t gait_frame(uint16_t ticks[3 * KIN_NUM_LEGS], gait_events_t *ev) {
   return GAIT_OK;
 }
 
+GAIT_COLD_BEGIN
 bool gait_walking(void) { return g.walking; }
 bool gait_stopping(void) { return g.walking && g.stopping; }
 uint16_t gait_step(void) { return g.step; }
@@ -480,3 +527,4 @@ void gait_feet_body(kin_vec_q4mm_t feet[KIN_NUM_LEGS]) {
     }
   }
 }
+GAIT_COLD_END

@@ -103,11 +103,33 @@ void gait_defaults(gait_params_t *p);
  * stability. *margin_q4mm (may be NULL) gets the smallest stability margin. */
 gait_status_t gait_check(const gait_params_t *p, int16_t *margin_q4mm);
 
+/* gait_check in pieces of bounded work (about one IK each, under 1 ms on
+ * the AVR), for a caller that keeps a control loop running meanwhile:
+ * gait_check_begin, then gait_check_step until it returns false; *result is
+ * then what gait_check returns for the same parameters, and
+ * gait_check_margin_q4mm() its margin (after GAIT_OK or GAIT_ERR_UNSTABLE).
+ * One check at a time (gait_check, gait_start and gait_set_params use the
+ * same one); it touches no walking state. */
+void gait_check_begin(const gait_params_t *p);
+bool gait_check_step(gait_status_t *result);
+int16_t gait_check_margin_q4mm(void);
+const gait_params_t *gait_check_params(void); /* those of the last begin */
+
 /* Starts walking from the neutral stance at p->body_height_q4mm. Checks
- * first; on error nothing changes. GAIT_ERR_STATE when already walking. */
+ * first; on error nothing changes. GAIT_ERR_STATE when already walking.
+ * The check is skipped when p passed the last gait_check (it would give the
+ * same answer), so a caller that ran it in pieces does not pay twice. */
 gait_status_t gait_start(const gait_params_t *p);
+/* gait_start in pieces: gait_start_begin checks (at once: run the check in
+ * pieces first) and sets up; on GAIT_OK call gait_start_step until it
+ * returns false, each call preparing one stage of a first swing. *result is
+ * then gait_start's result; on GAIT_OK the gait walks from then on. Until
+ * then gait_walking() is false; gait_halt abandons the start. */
+gait_status_t gait_start_begin(const gait_params_t *p);
+bool gait_start_step(gait_status_t *result);
 /* New parameters while walking (gait type, speed, direction, turn, height of
- * step, period), blended as described above. Checked first. The body height
+ * step, period), blended as described above. Checked first (skipped as in
+ * gait_start when p passed the last check). The body height
  * and the frame rate cannot change while walking (GAIT_ERR_BAD_PARAM). */
 gait_status_t gait_set_params(const gait_params_t *p);
 /* Finish the steps under way, ramp down, step into the stance, then stop. */

@@ -36,12 +36,17 @@ static gait_status_t reach(uint8_t leg, const kin_vec_q4mm_t *f, kin_vec_q4mm_t 
   return gait_from_kin(ks);
 }
 
-/* The swing's end rates must be representable (gait_joint_rates). */
-static gait_status_t rates_ok(const kin_vec_q4mm_t *fl, const kin_joints_bam_t *q,
-                              const gait_rot_t *r, const gait_leg_motion_t *c, uint16_t n_sw) {
+/* The swing's end rates must be representable (gait_joint_rates), for the
+ * support motion m of leg `leg`. */
+static gait_status_t rates_ok(uint8_t leg, const gait_motion_t *m, const kin_vec_q4mm_t *fl,
+                              const kin_joints_bam_t *q, uint16_t n_sw) {
+  gait_rot_t r;
+  gait_leg_motion_t c;
+  gait_rot_make(m->dpsi_q20rad, &r);
+  gait_leg_motion(leg, m, &r, &c);
   int32_t p[2] = {(int32_t)fl->x << 12, (int32_t)fl->y << 12};
   int16_t v[3];
-  return gait_joint_rates(q, p, r, c, n_sw, v) ? GAIT_OK : GAIT_ERR_JOINT_LIMIT;
+  return gait_joint_rates(q, p, &r, &c, n_sw, v) ? GAIT_OK : GAIT_ERR_JOINT_LIMIT;
 }
 
 /* The longest swing must fit the quintic's range (QUINTIC_MAX_BAM per joint). */
@@ -62,79 +67,163 @@ static gait_status_t apex_reach(const kin_vec_q4mm_t *a, const kin_vec_q4mm_t *b
   return gait_from_kin(kin_leg_ik(&m, &q));
 }
 
-gait_status_t gait_check(const gait_params_t *p, int16_t *margin_q4mm) {
+/* The check in pieces of about one IK each. Per leg (LEG_PIECES):
+ *   0..5   reach of the neutral point, touch-down, lift-off, the longer
+ *          lift-off of a change, and the support's quarter points;
+ *   6..8   the apexes above lift-off/touch-down, change/touch-down and
+ *          neutral/touch-down midpoints;
+ *   9..11  the swing's end rates at touch-down, lift-off and change lift-off
+ *          (the last one with the swing's range);
+ * then three pieces per stability sample (step, side): the feet of legs
+ * 0..2, those of legs 3..5, the margin. */
+#define LEG_PIECES 12u
+#define CK_IDLE 0u
+#define CK_RUNNING 1u
+#define CK_PASSED 2u
+
+static struct {
+  gait_params_t p;
   gait_timing_t t;
-  if (gait_timing(p, &t) != GAIT_OK) return GAIT_ERR_BAD_PARAM;
+  gait_motion_t m;
+  union {                 /* the leg pieces, then the stability pieces */
+    struct {
+      kin_vec_q4mm_t fl[4];   /* leg frame: neutral, touch-down, lift-off, change lift-off */
+      kin_joints_bam_t q[4];  /* their joints */
+    } leg;
+    kin_vec_q4mm_t feet[KIN_NUM_LEGS]; /* the stability sample being built */
+  } u;
+  uint8_t mask;             /* its support feet */
+  int16_t best;           /* smallest stability margin so far */
+  uint16_t piece;         /* next piece; 0 = the range checks */
+  uint8_t state;
+} ck;
+
+static bool same_params(const gait_params_t *a, const gait_params_t *b) {
+  return a->step_length_q4mm == b->step_length_q4mm && a->step_height_q4mm == b->step_height_q4mm &&
+         a->period_ms == b->period_ms && a->heading_bam == b->heading_bam && a->turn_bam == b->turn_bam &&
+         a->body_height_q4mm == b->body_height_q4mm && a->type == b->type && a->frame_hz == b->frame_hz;
+}
+
+bool gait_check_passed(const gait_params_t *p) { return ck.state == CK_PASSED && same_params(p, &ck.p); }
+
+void gait_check_begin(const gait_params_t *p) {
+  ck.p = *p;
+  ck.piece = 0;
+  ck.best = INT16_MAX;
+  ck.state = CK_RUNNING;
+}
+
+int16_t gait_check_margin_q4mm(void) { return ck.best; }
+const gait_params_t *gait_check_params(void) { return &ck.p; }
+
+static gait_status_t ranges(void) {
+  const gait_params_t *p = &ck.p;
+  if (gait_timing(p, &ck.t) != GAIT_OK) return GAIT_ERR_BAD_PARAM;
   if (p->step_length_q4mm < 0 || p->step_height_q4mm <= 0 || p->body_height_q4mm <= 0)
     return GAIT_ERR_BAD_PARAM;
   if (p->turn_bam > MAX_TURN_BAM || p->turn_bam < -MAX_TURN_BAM) return GAIT_ERR_BAD_PARAM;
-  if (((int32_t)p->step_length_q4mm << 12) / t.support_frames > ((int32_t)16 << 16))
+  if (((int32_t)p->step_length_q4mm << 12) / ck.t.support_frames > ((int32_t)16 << 16))
     return GAIT_ERR_BAD_PARAM;
-  gait_motion_t m;
-  gait_steady_motion(p, &t, &m);
-
-  /* Reach: touch-down, lift-off, quarter points of the support, the longer
-   * drift of a change, the apexes between them and the swing's range. */
-  int32_t s = t.support_frames;
-  /* The speed ramps over a whole cycle, so a start drifts no farther than
-   * steady walking; a change holds legs on the ground until the legs in the
-   * air have landed, one step longer for ripple (frames, doubled for
-   * gait_advance). */
-  int32_t extra = 2 * (int32_t)(t.swing_steps - 1) * t.frames_per_step;
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    kin_vec_q4mm_t n, td, lo, lox, q1, q3;
-    gait_neutral(i, p->body_height_q4mm, &n);
-    gait_advance(&n, &m, s, &td);
-    gait_advance(&n, &m, -s, &lo);
-    gait_advance(&n, &m, -s - extra, &lox);
-    gait_advance(&n, &m, s / 2, &q1);
-    gait_advance(&n, &m, -s / 2, &q3);
-    /* Leg frame: the midpoint of two points there is the leg-frame image of
-     * their midpoint in {B}. */
-    const kin_vec_q4mm_t *pts[6] = {&n, &td, &lo, &lox, &q1, &q3};
-    kin_vec_q4mm_t fl[6];
-    kin_joints_bam_t q[6];
-    for (uint8_t k = 0; k < 6; k++) {
-      gait_status_t st = reach(i, pts[k], &fl[k], &q[k]);
-      if (st != GAIT_OK) return st;
-    }
-    gait_rot_t r;
-    gait_leg_motion_t c;
-    gait_rot_make(m.dpsi_q20rad, &r);
-    gait_leg_motion(i, &m, &r, &c);
-    gait_status_t st = apex_reach(&fl[2], &fl[1], p->step_height_q4mm);
-    if (st == GAIT_OK) st = apex_reach(&fl[3], &fl[1], p->step_height_q4mm);
-    if (st == GAIT_OK) st = apex_reach(&fl[0], &fl[1], p->step_height_q4mm);
-    if (st == GAIT_OK) st = rates_ok(&fl[1], &q[1], &r, &c, t.swing_frames);
-    if (st == GAIT_OK) st = rates_ok(&fl[2], &q[2], &r, &c, t.swing_frames);
-    if (st == GAIT_OK) st = rates_ok(&fl[3], &q[3], &r, &c, t.swing_frames);
-    if (st == GAIT_OK && !swing_fits(&q[3], &q[1])) st = GAIT_ERR_BAD_PARAM;
-    if (st != GAIT_OK) return st;
-  }
-
-  /* Stability over a steady cycle, just after each set of lift-offs and just
-   * before the next. */
-  int16_t best = INT16_MAX;
-  for (uint8_t j = 0; j < t.n_steps; j++) {
-    for (uint8_t side = 0; side < 2; side++) {
-      uint32_t c = (uint32_t)j * t.frames_per_step + (side ? t.frames_per_step - 1u : 1u);
-      kin_vec_q4mm_t feet[KIN_NUM_LEGS];
-      uint8_t mask = 0;
-      for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-        uint32_t lo = (uint32_t)gait_slot(p->type, i) * t.frames_per_step;
-        uint32_t since_lo = (c + t.cycle_frames - lo) % t.cycle_frames;
-        if (since_lo > 0 && since_lo < t.swing_frames) continue;
-        uint32_t tau = (since_lo + t.cycle_frames - t.swing_frames) % t.cycle_frames;
-        kin_vec_q4mm_t n;
-        gait_neutral(i, p->body_height_q4mm, &n);
-        gait_advance(&n, &m, s - 2 * (int32_t)tau, &feet[i]);
-        mask |= (uint8_t)(1u << i);
-      }
-      int16_t mg = gait_support_margin_q4mm(feet, mask);
-      if (mg < best) best = mg;
-    }
-  }
-  if (margin_q4mm) *margin_q4mm = best;
-  if (best <= 0) return GAIT_ERR_UNSTABLE;
+  gait_steady_motion(p, &ck.t, &ck.m);
   return GAIT_OK;
+}
+
+/* Reach, apex or rate piece `sub` of leg i. */
+static gait_status_t leg_piece(uint8_t i, uint8_t sub) {
+  const gait_timing_t *t = &ck.t;
+  if (sub < 6) {
+    /* Points as multiples of half a frame's motion (gait_advance): the speed
+     * ramps over a whole cycle, so a start drifts no farther than steady
+     * walking; a change holds legs on the ground until the legs in the air
+     * have landed, one step longer for ripple. */
+    int32_t s = t->support_frames;
+    int32_t extra = 2 * (int32_t)(t->swing_steps - 1) * t->frames_per_step;
+    int32_t at[6] = {0, s, -s, -s - extra, s / 2, -s / 2};
+    kin_vec_q4mm_t n, b, fl;
+    kin_joints_bam_t q;
+    gait_neutral(i, ck.p.body_height_q4mm, &n);
+    if (sub) gait_advance(&n, &ck.m, at[sub], &b);
+    gait_status_t st = reach(i, sub ? &b : &n, &fl, &q);
+    if (sub < 4) {
+      ck.u.leg.fl[sub] = fl;
+      ck.u.leg.q[sub] = q;
+    }
+    return st;
+  }
+  /* Leg frame: the midpoint of two points there is the leg-frame image of
+   * their midpoint in {B}. */
+  const kin_vec_q4mm_t *fl = ck.u.leg.fl;
+  const kin_joints_bam_t *q = ck.u.leg.q;
+  if (sub < 9) return apex_reach(&fl[sub == 6 ? 2 : sub == 7 ? 3 : 0], &fl[1], ck.p.step_height_q4mm);
+  uint8_t k = (uint8_t)(sub - 8); /* 1, 2, 3 */
+  gait_status_t st = rates_ok(i, &ck.m, &fl[k], &q[k], t->swing_frames);
+  if (st == GAIT_OK && k == 3 && !swing_fits(&q[3], &q[1])) st = GAIT_ERR_BAD_PARAM;
+  return st;
+}
+
+/* Stability over a steady cycle, just after the lift-offs of step j (side 0)
+ * or just before the next ones (side 1): the feet of legs 0..2 (part 0), of
+ * legs 3..5 (part 1), then the margin (part 2). */
+static void stability_piece(uint8_t j, uint8_t side, uint8_t part) {
+  if (part == 2) {
+    int16_t mg = gait_support_margin_q4mm(ck.u.feet, ck.mask);
+    if (mg < ck.best) ck.best = mg;
+    return;
+  }
+  const gait_timing_t *t = &ck.t;
+  const gait_params_t *p = &ck.p;
+  int32_t s = t->support_frames;
+  uint32_t c = (uint32_t)j * t->frames_per_step + (side ? t->frames_per_step - 1u : 1u);
+  uint8_t i0 = part ? KIN_NUM_LEGS / 2u : 0u;
+  if (!part) ck.mask = 0;
+  for (uint8_t i = i0; i < i0 + KIN_NUM_LEGS / 2u; i++) {
+    uint32_t lo = (uint32_t)gait_slot(p->type, i) * t->frames_per_step;
+    uint32_t since_lo = (c + t->cycle_frames - lo) % t->cycle_frames;
+    if (since_lo > 0 && since_lo < t->swing_frames) continue;
+    uint32_t tau = (since_lo + t->cycle_frames - t->swing_frames) % t->cycle_frames;
+    kin_vec_q4mm_t n;
+    gait_neutral(i, p->body_height_q4mm, &n);
+    gait_advance(&n, &ck.m, s - 2 * (int32_t)tau, &ck.u.feet[i]);
+    ck.mask |= (uint8_t)(1u << i);
+  }
+}
+
+bool gait_check_step(gait_status_t *result) {
+  if (ck.state != CK_RUNNING) {
+    *result = ck.state == CK_PASSED ? GAIT_OK : GAIT_ERR_STATE;
+    return false;
+  }
+  uint16_t n = ck.piece++;
+  gait_status_t st = GAIT_OK;
+  uint16_t legs_end = 1u + LEG_PIECES * KIN_NUM_LEGS;
+  if (n == 0) {
+    st = ranges();
+  } else if (n < legs_end) {
+    st = leg_piece((uint8_t)((n - 1u) / LEG_PIECES), (uint8_t)((n - 1u) % LEG_PIECES));
+  } else {
+    uint16_t k = (uint16_t)(n - legs_end); /* 6 per step: 2 sides, 3 parts */
+    uint8_t sample = (uint8_t)(k / 3u);
+    stability_piece((uint8_t)(sample >> 1), (uint8_t)(sample & 1u), (uint8_t)(k % 3u));
+    if (k + 1u < 6u * ck.t.n_steps) return true;
+    if (ck.best <= 0) st = GAIT_ERR_UNSTABLE;
+    else {
+      ck.state = CK_PASSED;
+      *result = GAIT_OK;
+      return false;
+    }
+  }
+  if (st == GAIT_OK) return true;
+  ck.state = CK_IDLE;
+  *result = st;
+  return false;
+}
+
+gait_status_t gait_check(const gait_params_t *p, int16_t *margin_q4mm) {
+  gait_status_t st;
+  gait_check_begin(p);
+  while (gait_check_step(&st)) {
+  }
+  /* The margin is known once every leg has been reached. */
+  if (margin_q4mm && (st == GAIT_OK || st == GAIT_ERR_UNSTABLE)) *margin_q4mm = ck.best;
+  return st;
 }

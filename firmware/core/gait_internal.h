@@ -9,6 +9,7 @@
 #include <stdint.h>
 
 #include "gait.h"
+#include "gait_cold.h"
 #include "kin.h"
 #include "quintic.h"
 
@@ -93,6 +94,9 @@ const kin_pose_t *gait_identity_pose(void);
 /* IK of a foot given in {B} for leg leg_idx (identity body pose). */
 kin_status_t gait_ik_body(uint8_t leg_idx, const kin_vec_q4mm_t *foot_body, kin_joints_bam_t *q);
 gait_status_t gait_from_kin(kin_status_t s);
+
+/* p passed the last check run to its end (gait_check.c). */
+bool gait_check_passed(const gait_params_t *p);
 
 /* Neutral foot of a leg at the stance radius, body_height below {B}. */
 void gait_neutral(uint8_t leg_idx, int16_t body_height_q4mm, kin_vec_q4mm_t *n);

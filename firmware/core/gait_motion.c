@@ -14,13 +14,13 @@
  * ripple: LR, RF, LM, RR, LF, RM, each swinging two of six steps, so the two
  *         legs in the air are always on opposite sides and not neighbours;
  * wave:   LR, LM, LF, RR, RM, RF, one leg at a time. */
-static const uint8_t SLOTS[GAIT_NUM_TYPES][KIN_NUM_LEGS] = {
+static const FLASH uint8_t SLOTS[GAIT_NUM_TYPES][KIN_NUM_LEGS] = {
     {0, 1, 0, 1, 0, 1},
     {4, 2, 0, 3, 5, 1},
     {2, 1, 0, 3, 4, 5},
 };
-static const uint8_t N_STEPS[GAIT_NUM_TYPES] = {2, 6, 6};
-static const uint8_t SWING_STEPS[GAIT_NUM_TYPES] = {1, 2, 1};
+static const FLASH uint8_t N_STEPS[GAIT_NUM_TYPES] = {2, 6, 6};
+static const FLASH uint8_t SWING_STEPS[GAIT_NUM_TYPES] = {1, 2, 1};
 
 uint8_t gait_slot(uint8_t type, uint8_t leg_idx) { return SLOTS[type][leg_idx]; }
 
@@ -50,8 +50,9 @@ gait_status_t gait_timing(const gait_params_t *p, gait_timing_t *t) {
   return GAIT_OK;
 }
 
-/* a * f_q15 >> 15, rounded, for any int32 a (split so nothing overflows). */
-static int32_t mul_q15_wide(int32_t a, int32_t f_q15) {
+/* a * f_q15 >> 15, rounded, for any int32 a (split so nothing overflows).
+ * Out of line: eight call sites, none per frame when walking steadily. */
+__attribute__((noinline)) static int32_t mul_q15_wide(int32_t a, int32_t f_q15) {
   int32_t hi = a >> 15;
   int32_t lo = a & 0x7FFF;
   return hi * f_q15 + ((lo * f_q15 + 16384) >> 15);
@@ -123,7 +124,9 @@ static int16_t rad_q20_to_bam(int32_t a_q20) {
   return (int16_t)(((a_q20 >> 4) * BAM_PER_RAD + 32768) >> 16);
 }
 
-static void rotate_q4(int32_t x, int32_t y, int16_t ang_bam, int32_t *ox, int32_t *oy) {
+/* Out of line too: twice per gait_advance (checks and swing preparation only). */
+__attribute__((noinline)) static void rotate_q4(int32_t x, int32_t y, int16_t ang_bam, int32_t *ox,
+                                               int32_t *oy) {
   int16_t s, c;
   fix_sincos_q15(ang_bam, &s, &c);
   *ox = (x * c - y * s + 16384) >> 15;

@@ -6,6 +6,9 @@
  * Internal scales: leg-frame positions Q6 mm (int16, +/-511 mm), squared
  * lengths Q12 mm^2 (int32), radial distance Q16 mm, rotations Q14, unit
  * vectors Q15. Products go through fix_mul16 & co (inline MULs on the AVR).
+ * The AVR build runs the body transform as inline assembly (b2l_q6_avr); the
+ * portable C (kin_b2l_q6_c) is the reference it must match bit for bit
+ * (bench/avr_kin.c checks).
  */
 /* Hot path: the tree builds with -Os, under which avr-gcc turns every
  * constant shift into a bit-by-bit loop; -O2 emits byte moves instead. */
@@ -21,9 +24,11 @@
 #define KIN_COLD
 #endif
 
+#include <stddef.h>
 #include <string.h>
 
 #include "fixmath.h"
+#include "kin_batch.h"
 
 /* ---- constants from the robot description ------------------------------- */
 #define L1_MM ROBOT_GEOMETRY_COXA_MM
@@ -52,6 +57,8 @@
 #define INVA ROUND_I32(4398046511104.0 / A_Q12)
 _Static_assert(A_Q12 > 67108864.0 && A_Q12 < 134217728.0, "2 L2 L3 outside the range INVA_SH is made for");
 _Static_assert((L2_MM + L3_MM) * 128.0 < 32000.0, "femur + tibia does not fit Q7 int16");
+/* Below this |cos t3| (Q15, 1/sqrt(2)) t3 comes from cos t3 alone. */
+#define C3_ACOS_MAX_Q15 23170
 #define L1_Q4 ROUND_I32(L1_MM * 16.0)
 #define L2_Q4 ROUND_I32(L2_MM * 16.0)
 #define L3_Q4 ROUND_I32(L3_MM * 16.0)
@@ -62,6 +69,9 @@ _Static_assert(2.0 * L1_MM * 16.0 * (L1_MM + L2_MM + L3_MM + 1.0) * 256.0 < 2147
                "2 L1 rho overflows int32");
 _Static_assert(2.0 * (L1_MM + L2_MM + L3_MM) * (L1_MM + L2_MM + L3_MM) * 4096.0 < 2147483647.0,
                "squared reach overflows int32");
+/* d2 <= RMAX2 + PTOL below 2^28: the normaliser of 1/d is never negative,
+ * and p <= RMAX2 suits to16(). */
+_Static_assert((L2_MM + L3_MM + 1.0) * (L2_MM + L3_MM + 1.0) * 4096.0 < 268435456.0, "femur + tibia too long for Q7 / d");
 
 #define COXA_MIN_BAM CEIL_I32(DEG_BAM(ROBOT_JOINTS_COXA_MIN_DEG))
 #define COXA_MAX_BAM FLOOR_I32(DEG_BAM(ROBOT_JOINTS_COXA_MAX_DEG))
@@ -143,13 +153,40 @@ static int16_t sat16(int32_t v) {
   return hi < 0 ? (int16_t)-32767 : (int16_t)32767;
 }
 
-/* v >> s so that it fits 16 bits (v >= 0); *s gets the shift. */
+/* v >> 15 (floor) from the high word and one bit of the low: no shift loop. */
+static int32_t shr15(int32_t v) {
+  return (int32_t)(int16_t)(v >> 16) * 2 + (int32_t)((uint16_t)v >> 15);
+}
+
+/* v >> s so that it fits 16 bits, for v < 2^28; *s gets the (smallest)
+ * shift: a byte, then 4, 2, 1 and 1 bits, straight-line. */
 static uint16_t to16(uint32_t v, int8_t *s) {
   int8_t n = 0;
-  while (v > 0xFFFFFFul) { v >>= 8; n = (int8_t)(n + 8); }
-  while (v > 0xFFFFul) { v >>= 1; n++; }
+  if (v > 0xFFFFFFul) { v >>= 8; n = 8; }
+  if (v > 0xFFFFFul) { v = fix_shr32u(v, 4); n = (int8_t)(n + 4); }
+  if (v > 0x3FFFFul) { v = fix_shr32u(v, 2); n = (int8_t)(n + 2); }
+  if (v > 0x1FFFFul) { v = fix_lsr1(v); n++; }
+  if (v > 0xFFFFul) { v = fix_lsr1(v); n++; }
   *s = n;
   return (uint16_t)v;
+}
+
+/* 2^n for a normaliser n in 0..15 (a table: the AVR shifts bit by bit). */
+static FIX_ROM uint16_t k_pow2[16] = {1u, 2u, 4u, 8u, 16u, 32u, 64u, 128u,
+                                      256u, 512u, 1024u, 2048u, 4096u, 8192u, 16384u, 32768u};
+static uint16_t pow2_16(int8_t n) { return k_pow2[(uint8_t)n & 15u]; }
+
+/* Angle of (y, x) whose length is 1 / (g_q14 * 2^-(14 + n)) with pw = 2^n,
+ * i.e. (v * pw) * g_q14 >> 14 is v / |(x, y)| in Q15 and v * pw fits 15
+ * bits: only the smaller component is scaled (fix_angle_oct_bam), with a
+ * constant shift. */
+static int16_t angle_yx(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14) {
+  uint16_t ay = (uint16_t)y, ax = (uint16_t)x;
+  uint8_t oct = 0;
+  if (y < 0) { ay = (uint16_t)-ay; oct |= FIX_OCT_YNEG; }
+  if (x < 0) { ax = (uint16_t)-ax; oct |= FIX_OCT_XNEG; }
+  if (ay > ax) { ay = ax; oct |= FIX_OCT_SWAP; }
+  return fix_angle_oct_bam((uint16_t)(fix_umul16((uint16_t)(ay * pw), g_q14) >> 14), oct);
 }
 
 /* IK on a Q6 leg-frame target, without a single division. With
@@ -158,10 +195,12 @@ static uint16_t to16(uint32_t v, int8_t *s) {
  *   sin t3 = sqrt(p q) / A, cos t3 = (d^2 - L2^2 - L3^2) / A   (knee up: t3 >= 0)
  *   t2 = angle(rho - L1, z) + angle(L2 + L3 cos t3, L3 sin t3)
  *   t1 = angle(x, y)
- * Angles come from unit vectors (fix_angle_sc_bam); the norms 1/rho and 1/d
- * from fix_rsqrt. rho is refined to Q16 from the exact rho^2, and d^2 is
- * expanded as rho^2 - 2 L1 rho + L1^2 + z^2, so p stays exact to about
- * 0.001 mm^2 next to the reach boundary, where t3 is ill-conditioned. */
+ * Angles come from the smaller component of each vector scaled by its norm
+ * (angle_yx); the norms 1/rho and 1/d from fix_rsqrt; sqrt(p q) only when
+ * sin t3 is the smaller component (t3 < 45 or > 135 deg). rho is refined to
+ * Q16 from the exact rho^2, and d^2 is expanded as rho^2 - 2 L1 rho + L1^2 +
+ * z^2, so p stays exact to about 0.001 mm^2 next to the reach boundary, where
+ * t3 is ill-conditioned. */
 static kin_status_t ik_q6(int16_t x, int16_t y, int16_t z, kin_joints_bam_t *out) {
   if (!within16(x, REACH_Q6) || !within16(y, REACH_Q6) || !within16(z, REACH_Q6)) return KIN_OUT_OF_REACH;
   uint32_t rho2 = (uint32_t)fix_mul16(x, x) + (uint32_t)fix_mul16(y, y); /* Q12 */
@@ -178,13 +217,13 @@ static kin_status_t ik_q6(int16_t x, int16_t y, int16_t z, kin_joints_bam_t *out
     int32_t e = (int32_t)rho2 - fix_mul16((int16_t)rho0, (int16_t)rho0); /* |e| < 2^17 */
     int32_t eg = fix_mul16((int16_t)(e >> 2), (int16_t)rs.g_q14);
     rho_q16 = (int32_t)fix_umul16((uint16_t)rho0, 1024u) + ((shr32(eg, (int8_t)(18 + rs.k)) + 1) >> 1); /* rounded */
-    int8_t su = (int8_t)(15 + rs.k); /* x / rho in Q15 */
-    int16_t g = (int16_t)rs.g_q14;
-    t1 = fix_angle_sc_bam(sat16(shr32(fix_mul16(y, g), su)), sat16(shr32(fix_mul16(x, g), su)));
+    /* x / rho in Q15 = x * g >> (15 + k) = (x << (-k - 1)) * g >> 14; k <= -1
+     * as rho2 < 2^30, and |x| << (-k - 1) < 2^15. */
+    t1 = angle_yx(y, x, pow2_16((int8_t)(-rs.k - 1)), rs.g_q14);
   }
   /* 2 L1 rho in Q12 mm^2, the product split so that it fits 32 bits. */
   uint16_t rho_hi = (uint16_t)((uint32_t)rho_q16 >> 16), rho_lo = (uint16_t)rho_q16;
-  int32_t two_l1_rho = (int32_t)(((uint32_t)TWO_L1_Q4 * rho_hi << 8) +
+  int32_t two_l1_rho = (int32_t)((fix_umul16(TWO_L1_Q4, rho_hi) << 8) +
                                  ((fix_umul16(TWO_L1_Q4, rho_lo) + 128u) >> 8));
   int32_t d2 = (int32_t)rho2 + fix_mul16(z, z) - two_l1_rho + L1SQ_Q12;
   int32_t p = RMAX2_Q12 - d2;
@@ -192,37 +231,45 @@ static kin_status_t ik_q6(int16_t x, int16_t y, int16_t z, kin_joints_bam_t *out
   if (p < -PTOL_Q12 || q < 0) return KIN_OUT_OF_REACH;
   if (p < 0) p = 0; /* within the tolerance: treat as fully stretched */
 
-  /* sin t3, cos t3 in Q15 (A is a constant: multiply by its reciprocal). */
-  int16_t s3 = 0;
-  if (p > 0 && q > 0) {
-    /* p needs its full precision next to the boundary (it tends to 0); q is
-     * then near 2A, and otherwise only its relative precision matters: a
-     * fixed shift (2A < 2^28, so q >> 12 fits 16 bits). */
-    int8_t sp, sq = 12;
-    uint16_t p16 = to16((uint32_t)p, &sp);
-    uint16_t q16 = (uint16_t)(((uint16_t)((uint32_t)q >> 16) << 4) | ((uint16_t)q >> 12));
-    if ((sp + sq) & 1) {
-      if (q16 < 0x8000u) { q16 <<= 1; sq--; }
-      else { q16 >>= 1; sq++; }
+  /* cos t3 and sin t3 in Q15 (A is a constant: multiply by its reciprocal).
+   * |K / 4096 * INVA| reaches 2^30 at full stretch: no doubling trick here. */
+  int16_t c3 = sat16(shr15(fix_mulsu16((int16_t)fix_shr32(d2 - L23SQ_Q12, 12), INVA) + (1l << 14)));
+  int16_t s3 = 0, t3;
+  if (within16(c3, C3_ACOS_MAX_Q15)) {
+    /* 45..135 deg: cos t3 is the smaller component, so the angle needs no
+     * sin; sin t3 (>= 0.70, for beta) then comes from the table, as exact as
+     * the root. Saves the root of p q on most targets. */
+    t3 = fix_angle_oct_bam((uint16_t)(c3 < 0 ? -c3 : c3), (uint8_t)(FIX_OCT_SWAP | (c3 < 0 ? FIX_OCT_XNEG : 0)));
+    s3 = fix_sin_q15(t3);
+  } else {
+    if (p > 0 && q > 0) {
+      /* p needs its full precision next to the boundary (it tends to 0); q is
+       * then near 2A, and otherwise only its relative precision matters: a
+       * fixed shift (2A < 2^28, so q >> 12 fits 16 bits). */
+      int8_t sp, sq = 12;
+      uint16_t p16 = to16((uint32_t)p, &sp);
+      uint16_t q16 = (uint16_t)(((uint16_t)((uint32_t)q >> 16) << 4) | ((uint16_t)q >> 12));
+      if ((sp + sq) & 1) {
+        if (q16 < 0x8000u) { q16 <<= 1; sq--; }
+        else { q16 >>= 1; sq++; }
+      }
+      fix_rsqrt(fix_umul16(p16, q16), &rs);
+      uint16_t ug16 = (uint16_t)(fix_umul16(rs.u16, rs.g_q14) >> 16); /* sqrt(p16 q16) * 2^(-k-2) */
+      s3 = sat16((int32_t)shr32((int32_t)fix_umul16(ug16, INVA), (int8_t)(INVA_SH - 17 - rs.k - (sp + sq) / 2)));
     }
-    fix_rsqrt(fix_umul16(p16, q16), &rs);
-    uint16_t ug16 = (uint16_t)(fix_umul16(rs.u16, rs.g_q14) >> 16); /* sqrt(p16 q16) * 2^(-k-2) */
-    s3 = sat16((int32_t)shr32((int32_t)fix_umul16(ug16, INVA), (int8_t)(INVA_SH - 17 - rs.k - (sp + sq) / 2)));
+    t3 = fix_angle_sc_bam(s3, c3);
   }
-  /* |K / 4096 * INVA| reaches 2^30 at full stretch: no doubling trick here. */
-  int16_t c3 = sat16(fix_shr32(fix_mulsu16((int16_t)fix_shr32(d2 - L23SQ_Q12, 12), INVA) + (1l << 14), 15));
-  int16_t t3 = fix_angle_sc_bam(s3, c3);
 
   /* t2 = angle(r, z) + angle(L2 + L3 c3, L3 s3), both vectors of length d. */
   fix_rsqrt((uint32_t)d2, &rs);
-  int8_t sd = (int8_t)(16 + rs.k); /* Q7 mm * g >> sd = component / d in Q15 */
+  /* Q7 mm * g >> (16 + k) = component / d in Q15; k <= -2 as d2 < 2^28. */
+  uint16_t pw_d = pow2_16((int8_t)(-rs.k - 2));
   int32_t r_q7 = fix_shr32(rho_q16 - L1_Q16 + 256, 9);
   int16_t z_q7 = (int16_t)(z * 2);
   int16_t bc_q7 = (int16_t)(L2_Q7 + fix_rshr15(fix_mul16(L3_Q7, c3)));
   int16_t bs_q7 = (int16_t)fix_rshr15(fix_mul16(L3_Q7, s3));
-  int16_t gd = (int16_t)rs.g_q14;
-  int16_t alpha = fix_angle_sc_bam(sat16(shr32(fix_mul16(z_q7, gd), sd)), sat16(shr32(fix_mul16((int16_t)r_q7, gd), sd)));
-  int16_t beta = fix_angle_sc_bam(sat16(shr32(fix_mul16(bs_q7, gd), sd)), sat16(shr32(fix_mul16(bc_q7, gd), sd)));
+  int16_t alpha = angle_yx(z_q7, (int16_t)r_q7, pw_d, rs.g_q14);
+  int16_t beta = angle_yx(bs_q7, bc_q7, pw_d, rs.g_q14);
   int16_t t2 = (int16_t)(uint16_t)((uint16_t)alpha + (uint16_t)beta);
   if (check_limits(t1, t2, t3) != KIN_OK) return KIN_JOINT_LIMIT;
   out->t1 = t1;
@@ -300,8 +347,9 @@ static int fit_round_shr(int32_t acc, uint8_t shift, int16_t *out) {
   return 1;
 }
 
-/* {G} (Q4) -> leg frame (Q6), eqs 3-4: p_leg = Rm^T (R^T (p - t) - m). */
-static kin_status_t body_to_leg_q6(const kin_pose_t *p, uint8_t leg_idx, const kin_vec_q4mm_t *foot,
+/* {G} (Q4) -> leg frame (Q6), eqs 3-4: p_leg = Rm^T (R^T (p - t) - m). The
+ * portable reference; the AVR build runs b2l_q6_avr below (same bits). */
+kin_status_t kin_b2l_q6_c(const kin_pose_t *p, uint8_t leg_idx, const kin_vec_q4mm_t *foot,
                                    int16_t out_q6[3]) {
   /* p - t; an int16 overflow is more than 2 m away. Wrapped 16-bit
    * differences, overflow flagged by the sign rule (operands of opposite
@@ -335,6 +383,105 @@ static kin_status_t body_to_leg_q6(const kin_pose_t *p, uint8_t leg_idx, const k
   out_q6[2] = dz;
   return KIN_OK;
 }
+
+
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+/* The asm reads the structures at fixed offsets. */
+_Static_assert(offsetof(kin_pose_t, rt_q14) == 0 && offsetof(kin_pose_t, t_q4mm) == 18, "kin_pose_t layout");
+_Static_assert(offsetof(leg_desc_t, x_q18) == 0 && offsetof(leg_desc_t, y_q18) == 4 &&
+               offsetof(leg_desc_t, cos_q14) == 12 && offsetof(leg_desc_t, sin_q14) == 14, "leg_desc_t layout");
+
+/* ACC (r24..r27) = a * b, ACC += a * b: signed 16 x 16 products, operands
+ * in r16..r23 (MULS/MULSU); the cross terms are sign-extended into byte 3
+ * through the carry MULSU leaves. %[z] holds 0. */
+#define B2L_MUL(aL, aH, bL, bH)                                                 \
+  "muls " aH ", " bH "\n\tmovw r26, r0\n\t"                                     \
+  "mul " aL ", " bL "\n\tmovw r24, r0\n\t"                                      \
+  "mulsu " aH ", " bL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t" \
+  "mulsu " bH ", " aL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t"
+#define B2L_MAC(aL, aH, bL, bH)                                                 \
+  "muls " aH ", " bH "\n\tadd r26, r0\n\tadc r27, r1\n\t"                       \
+  "mul " aL ", " bL "\n\tadd r24, r0\n\tadc r25, r1\n\tadc r26, %[z]\n\tadc r27, %[z]\n\t" \
+  "mulsu " aH ", " bL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t" \
+  "mulsu " bH ", " aL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t"
+/* One left shift of ACC bytes 1..3; a sign change (V) means the value does
+ * not fit: out of reach (jump to fail label L). */
+#define B2L_SHL_CHECK(L) "lsl r25\n\trol r26\n\trol r27\n\tbrvc 1f\n\trjmp " L "\n1:\n\t"
+/* ACC rounded and shifted right by 12 (14) into r27:r26, failing when it
+ * does not fit int16: fit_round_shr() of the C version, bit for bit. */
+#define B2L_ROUND12(L) "subi r25, 0xF8\n\tsbci r26, 0xFF\n\tsbci r27, 0xFF\n\t" \
+  B2L_SHL_CHECK(L) B2L_SHL_CHECK(L) B2L_SHL_CHECK(L) B2L_SHL_CHECK(L)
+#define B2L_ROUND14(L) "subi r25, 0xE0\n\tsbci r26, 0xFF\n\tsbci r27, 0xFF\n\t" B2L_SHL_CHECK(L) B2L_SHL_CHECK(L)
+#define B2L_COEF(off) "ldd r22, %a[p]+" #off "\n\tldd r23, %a[p]+" #off "+1\n\t"
+
+/* The same transform with every product accumulated in registers (avr-gcc
+ * 5.4 spills the C version's sums); dz and dx wait on the stack, and the
+ * results leave in Z (lx), X (ly) and r25:r24 (dz), so that almost nothing
+ * needs saving. No frame of its own: Y is free for the pose pointer. */
+static __attribute__((noinline)) kin_status_t b2l_q6_avr(const kin_pose_t *p, uint8_t leg_idx,
+                                                        const kin_vec_q4mm_t *foot, int16_t out_q6[3]) {
+  uint16_t zv = (uint16_t)(uintptr_t)&k_legs[leg_idx]; /* in: leg row (flash); out: lx */
+  uint16_t xv = (uint16_t)(uintptr_t)foot;             /* in: foot; out: ly */
+  register int16_t dz __asm__("r24");
+  register uint8_t st __asm__("r23");
+  uint8_t z;
+  __asm__ volatile(
+      "clr %[z]\n\t"
+      /* v = foot - t, 16-bit, overflow (V) is out of reach */
+      "ld r16, X+\n\tld r17, X+\n\tld r18, X+\n\tld r19, X+\n\tld r20, X+\n\tld r21, X+\n\t"
+      B2L_COEF(18) "sub r16, r22\n\tsbc r17, r23\n\tbrvc 1f\n\trjmp 9f\n1:\n\t"
+      B2L_COEF(20) "sub r18, r22\n\tsbc r19, r23\n\tbrvc 1f\n\trjmp 9f\n1:\n\t"
+      B2L_COEF(22) "sub r20, r22\n\tsbc r21, r23\n\tbrvc 1f\n\trjmp 9f\n1:\n\t"
+      /* row 2: dz, onto the stack */
+      B2L_COEF(12) B2L_MUL("r22", "r23", "r16", "r17")
+      B2L_COEF(14) B2L_MAC("r22", "r23", "r18", "r19")
+      B2L_COEF(16) B2L_MAC("r22", "r23", "r20", "r21")
+      B2L_ROUND12("9f") "push r26\n\tpush r27\n\t"
+      /* row 0 minus the coxa x: dx, onto the stack */
+      B2L_COEF(0) B2L_MUL("r22", "r23", "r16", "r17")
+      B2L_COEF(2) B2L_MAC("r22", "r23", "r18", "r19")
+      B2L_COEF(4) B2L_MAC("r22", "r23", "r20", "r21")
+      "lpm r22, Z+\n\tlpm r23, Z+\n\tsub r24, r22\n\tsbc r25, r23\n\t"
+      "lpm r22, Z+\n\tlpm r23, Z+\n\tsbc r26, r22\n\tsbc r27, r23\n\t"
+      B2L_ROUND12("7f") "push r26\n\tpush r27\n\t"
+      /* row 1 minus the coxa y: dy */
+      B2L_COEF(6) B2L_MUL("r22", "r23", "r16", "r17")
+      B2L_COEF(8) B2L_MAC("r22", "r23", "r18", "r19")
+      B2L_COEF(10) B2L_MAC("r22", "r23", "r20", "r21")
+      "lpm r22, Z+\n\tlpm r23, Z+\n\tsub r24, r22\n\tsbc r25, r23\n\t"
+      "lpm r22, Z+\n\tlpm r23, Z+\n\tsbc r26, r22\n\tsbc r27, r23\n\t"
+      B2L_ROUND12("6f")
+      /* leg-mount yaw: dx r17:16, dy r19:18, c r21:20, s r23:22 */
+      "movw r18, r26\n\tpop r17\n\tpop r16\n\t"
+      "adiw r30, 4\n\tlpm r20, Z+\n\tlpm r21, Z+\n\tlpm r22, Z+\n\tlpm r23, Z+\n\t"
+      B2L_MUL("r20", "r21", "r16", "r17") B2L_MAC("r22", "r23", "r18", "r19")
+      B2L_ROUND14("7f") "movw r30, r26\n\t" /* lx */
+      "com r23\n\tneg r22\n\tsbci r23, 0xFF\n\t" /* -s */
+      B2L_MUL("r20", "r21", "r18", "r19") B2L_MAC("r22", "r23", "r16", "r17")
+      B2L_ROUND14("7f") /* ly in X */
+      "pop r25\n\tpop r24\n\t" /* dz */
+      "ldi r23, 0\n\trjmp 8f\n"
+      "6:\n\tpop r0\n\tpop r0\n"
+      "7:\n\tpop r0\n\tpop r0\n"
+      "9:\n\tldi r23, 1\n"
+      "8:\n\tclr __zero_reg__"
+      : [st] "=&r"(st), [dz] "=&r"(dz), [z] "=&r"(z), "+x"(xv), "+z"(zv)
+      : [p] "y"(p)
+      : "r0", "r16", "r17", "r18", "r19", "r20", "r21", "r22", "memory");
+  if (st) return KIN_OUT_OF_REACH;
+  out_q6[0] = (int16_t)zv;
+  out_q6[1] = (int16_t)xv;
+  out_q6[2] = dz;
+  return KIN_OK;
+}
+
+kin_status_t kin_b2l_q6_fast(const kin_pose_t *p, uint8_t leg_idx, const kin_vec_q4mm_t *foot, int16_t out_q6[3]) {
+  return b2l_q6_avr(p, leg_idx, foot, out_q6);
+}
+#define body_to_leg_q6 b2l_q6_avr
+#else
+#define body_to_leg_q6 kin_b2l_q6_c
+#endif
 
 static int16_t q6_to_q4(int16_t v) { return (int16_t)(((int32_t)v + 2) >> 2); }
 
@@ -436,16 +583,28 @@ kin_status_t kin_frame_joints(const kin_pose_t *p, const kin_vec_q4mm_t feet[KIN
 
 kin_status_t kin_frame(const kin_pose_t *p, const kin_vec_q4mm_t feet[KIN_NUM_LEGS],
                        uint16_t ticks[3 * KIN_NUM_LEGS], uint8_t *bad_leg) {
-  kin_joints_bam_t q[KIN_NUM_LEGS];
+  /* One pass, with kin_frame_joints' verdict first: a reach or joint error
+   * on any leg outranks a tick error on an earlier one. */
   uint16_t tmp[3 * KIN_NUM_LEGS];
-  kin_status_t st = kin_frame_joints(p, feet, q, bad_leg);
-  if (st != KIN_OK) return st;
+  kin_status_t tick_st = KIN_OK;
+  uint8_t tick_leg = 0;
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    st = leg_ticks(i, &q[i], &tmp[3 * i]); /* limits checked by ik_q6 */
+    int16_t l[3];
+    kin_joints_bam_t q;
+    kin_status_t st = body_to_leg_q6(p, i, &feet[i], l);
+    if (st == KIN_OK) st = ik_q6(l[0], l[1], l[2], &q);
     if (st != KIN_OK) {
       if (bad_leg) *bad_leg = i;
       return st;
     }
+    if (tick_st == KIN_OK && leg_ticks(i, &q, &tmp[3 * i]) != KIN_OK) { /* limits checked by ik_q6 */
+      tick_st = KIN_JOINT_LIMIT;
+      tick_leg = i;
+    }
+  }
+  if (tick_st != KIN_OK) {
+    if (bad_leg) *bad_leg = tick_leg;
+    return tick_st;
   }
   memcpy(ticks, tmp, sizeof tmp);
   return KIN_OK;

@@ -21,8 +21,8 @@
  * (host/hexapod/kinematics.py; tests/host/test_kinematics_firmware.py,
  * tests/native/test_kin.cpp):
  *   kin_leg_ik       angles within 0.05 deg over the whole workspace, the
- *                    reach boundary included (measured max 0.025 deg over
- *                    120,000 targets); FK(IK(p)) within 0.3 mm (measured 0.07).
+ *                    reach boundary included (measured max 0.017 deg over
+ *                    120,000 targets); FK(IK(p)) within 0.3 mm (measured 0.05).
  *                    Targets up to KIN_REACH_TOL_Q6MM beyond the boundary are
  *                    solved as fully stretched.
  *   kin_leg_fk       within 0.1 mm per axis.
@@ -31,8 +31,10 @@
  *   ticks            nearest tick of the exact mapping of the angles
  *                    (|error| <= 0.51 tick).
  * Cost on the ATmega644P at 16 MHz (bench/10_kinematics.sh): kin_leg_ik
- * about 2,533 cycles (5.86x the avr-libc float IK), kin_pose_prepare +
- * kin_frame about 24,264 (1.5 ms; the issue's budget is 16,000).
+ * about 2,265 cycles (6.5x the avr-libc float IK), kin_pose_prepare +
+ * kin_frame about 20,130 (1.26 ms; the issue's budget is 16,000). On the AVR
+ * the body transform is inline assembly (kin.c), checked bit for bit against
+ * the portable C by the bench.
  */
 #ifndef KIN_H
 #define KIN_H

@@ -6,6 +6,8 @@
 #endif
 #include "quintic.h"
 
+#include "gait_cold.h"
+
 /* The weights are numerators with the exact integer coefficients (n/96 of
  * the header) over unsigned Q16 powers of u (16 x 16-bit products, cheap on
  * the AVR), then one scaling by 1/384 to Q14. u = 1 (the apex, or the ends
@@ -38,6 +40,7 @@ void quintic_weights(uint16_t u_q15, quintic_weights_t *wt) {
   wt->w = over96((int32_t)52 * u3 - (int32_t)83 * u4 + (int32_t)31 * u5);
 }
 
+GAIT_COLD_BEGIN
 static bool small(int32_t v) { return v >= -QUINTIC_MAX_BAM && v <= QUINTIC_MAX_BAM; }
 
 bool quintic_joint_make(int16_t a0_bam, int16_t am_bam, int16_t a1_bam, int16_t v0_bam,
@@ -61,6 +64,7 @@ int32_t quintic_inv_q24(uint16_t n) {
 }
 
 /* Local time and half: first half u = 2k/n, second half w = 2 - 2k/n. */
+GAIT_COLD_END
 static bool local_time(uint16_t k, uint16_t n, int32_t inv_n_q24, uint16_t *u_q15) {
   if (k > n) k = n;
   uint16_t k2 = (uint16_t)(2u * k);
@@ -112,6 +116,7 @@ void quintic_apply3(const quintic_joint_t j[3], const quintic_weights_t *wt, int
   for (uint8_t i = 0; i < 3; i++) out_bam[i] = eval_one(&j[i], wt, wt->second);
 }
 
+GAIT_COLD_BEGIN
 int32_t quintic_smoothstep_q15(uint16_t u_q15) {
   if (u_q15 >= 32768u) return 32768;
   uint16_t u = (uint16_t)(u_q15 << 1); /* Q16 */
@@ -122,3 +127,4 @@ int32_t quintic_smoothstep_q15(uint16_t u_q15) {
   int32_t v = (10 * (int32_t)u3 - 15 * (int32_t)u4 + 6 * (int32_t)u5 + 1) >> 1;
   return v < 0 ? 0 : (v > 32768 ? 32768 : v); /* rounding near the ends */
 }
+GAIT_COLD_END

@@ -79,17 +79,19 @@ def test_low_battery_stops_the_walk_and_refuses_a_new_one(link, emulator):
 
 def test_silent_link_stops_a_streamed_walk(realtime_link):
     link = realtime_link  # host heartbeats are wall-clock timed: real-time pacing
-    assert link.cmd("set link_timeout_ms 300").ok
+    # A timeout ten heartbeats long: a test process the loaded machine pauses
+    # for a few hundred ms between two heartbeats must not look silent.
+    assert link.cmd("set link_timeout_ms 1000").ok
     walk(link)
     # Heartbeats keep it walking...
-    for _ in range(8):
+    for _ in range(12):
         time.sleep(0.1)
         link.write(b"?")
     assert link.cmd("status").kv()["state"] == "walking"
     assert not [e for e in link.events if e.startswith("# fault link")]
     # ...silence stops it.
-    ev = link.wait_event("# fault link", 3)
-    assert int(ev.split("silent_ms=")[1]) >= 300
+    ev = link.wait_event("# fault link", 5)
+    assert int(ev.split("silent_ms=")[1]) >= 1000
     link.wait_event("# stopped", 20)
 
 

@@ -94,7 +94,11 @@ def test_capture_records_phase_events_with_the_daq(emulator, tmp_path):
     with daqsim.DaqSim(500) as sim, Link.open(emulator.port, connect_timeout_s=10.0) as lk:
         st, res = capture.run_capture(sim.path, out, channels=daq.make_channels(6), fmt=daq.LineFormat(6),
                                       baud=1_000_000, link=lk, steps=steps, tail_s=0.5)
-    assert res.ok and st.rows > 1000 and st.malformed == 0
+    # The capture may end inside a line the DAQ is still sending (a short pty
+    # write under load); Capture.close counts that one cut-off line. No line is bad.
+    cut = "(partial last line)"
+    assert res.ok and st.rows > 1000 and st.malformed <= 1
+    assert [e for e in st.malformed_examples if e != cut] == []
     assert st.lost <= sim.stats.dropped            # a gap is only ever a sample the DAQ side lost
     ev = np.genfromtxt(daq.sidecar_paths(out)[1], delimiter=",", names=True, dtype=None, encoding="utf-8")
     phases = ev[ev["event"] == "phase"]

@@ -21,6 +21,15 @@ def wait_state(link, state, timeout_s=15.0):
     raise AssertionError(f"state never became {state}: {kv}")
 
 
+def wait_emulated_ms(link, ms, timeout_s=15.0):
+    """Until the firmware's clock has run ms on: emulated time, not the test's."""
+    t0 = int(link.cmd("status").kv()["t_ms"])
+    end = time.monotonic() + timeout_s
+    while int(link.cmd("status").kv()["t_ms"]) < t0 + ms:
+        assert time.monotonic() < end, f"emulated time stuck near {t0} ms"
+        time.sleep(0.01)
+
+
 def goals(tmp_path):
     return buslog.sync_goals(buslog.read(tmp_path / "bus.log"), buslog.robot_ids())
 
@@ -53,7 +62,7 @@ def test_stand_sit_relax(link, tmp_path):
 def test_torque_on_holds_where_it_is(link, tmp_path):
     assert link.cmd("torque on").ok
     assert link.cmd("status").kv()["state"] == "standing"
-    time.sleep(0.2)
+    wait_emulated_ms(link, 200)
     _, ticks = goals(tmp_path)
     assert len(ticks) > 2 and (np.ptp(ticks, axis=0) == 0).all()
     assert link.cmd("torque off").ok
@@ -101,10 +110,15 @@ def test_walk_cycles_then_stops_and_reports_phases(link, tmp_path):
 def test_frame_period_is_stable_while_walking(link, tmp_path):
     assert link.cmd("stand").ok
     wait_state(link, "standing")
-    assert link.cmd("walk 40 25 1.0 2").ok
+    # Endless, stopped once two cycles have passed on the firmware's clock: a
+    # test that reads `status` late (a loaded host, a fast emulator) still sees
+    # two whole cycles after it, where a fixed-length walk could be half over.
+    assert link.cmd("walk 40 25 1.0 0").ok
     # The walk's own checks run once, before it starts; measure from then on.
     t_start_us = int(link.cmd("status").kv()["t_ms"]) * 1000
     link.cmd("stats")  # restarts the counting window
+    wait_emulated_ms(link, 2000)
+    assert link.cmd("stop").ok
     link.wait_event("# stopped", 20)
     times, _ = goals(tmp_path)
     period = np.diff(times[times > t_start_us])
@@ -138,7 +152,7 @@ def test_halt_stops_at_once_and_refuses_motion(link, tmp_path):
     assert link.cmd("status").kv()["state"] == "halted"
     assert link.cmd("walk 40 25 1").code == 12
     assert link.cmd("pose 0 0 10 0 0 0").code == 12
-    time.sleep(0.2)
+    wait_emulated_ms(link, 200)  # ten frames at 50 Hz, however slowly the emulator runs
     _, ticks = goals(tmp_path)
     assert (np.ptp(ticks[-5:], axis=0) == 0).all()  # holding
     assert link.cmd("stand").ok

@@ -58,9 +58,11 @@ def test_sync_write_stream_matches_the_host_reference(link, tmp_path, gait_name,
     p = gait.GaitParams.defaults(step_length_mm=40.0, step_height_mm=25.0, period_s=period_s, gait=gait_name)
     cycle_frames = fps * gait.GAITS[gait_name][0]
     assert fps == gait.timing(p).frames_per_step
-    # Walk CYCLES cycles, then stop; frames before the stop request are compared.
+    # Walk CYCLES cycles and one step more, then stop; frames before the stop
+    # request are compared. The extra step covers the alignment search: a status
+    # that lands right as the last compared step ends must not cut the stream short.
     end = time.monotonic() + 30
-    while int(link.cmd("status").kv()["step"]) < CYCLES * gait.GAITS[gait_name][0]:
+    while int(link.cmd("status").kv()["step"]) < CYCLES * gait.GAITS[gait_name][0] + 1:
         assert time.monotonic() < end
         time.sleep(0.05)
     t_stop_us = int(link.cmd("status").kv()["t_ms"]) * 1000
