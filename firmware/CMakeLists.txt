@@ -17,7 +17,8 @@ if(CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
     # Inlining only of the tiniest functions, X kept as a plain pointer and
     # loop invariants left in place: about 1.4 KB less flash, ~1.5 % more
     # cycles per app frame (bench/40_app.sh).
-    set(AVR_SIZE_FLAGS -flto -mcall-prologues -finline-limit=3 -mstrict-X -fno-move-loop-invariants)
+    # One list for CMake and PlatformIO (tools/pio_codegen.py reads it too).
+    file(STRINGS ${HEXAPOD_ROOT}/cmake/avr_size_flags.txt AVR_SIZE_FLAGS)
     target_compile_options(hexapod.elf PRIVATE ${AVR_SIZE_FLAGS})
     target_link_options(hexapod.elf PRIVATE ${AVR_SIZE_FLAGS} -Os -Wl,--relax)
   endif()

@@ -5,7 +5,8 @@
   build, into ``$BUILD_DIR/generated/`` (CMake: ``<build>/generated/``);
 - compiles our own C files (firmware/, emulator/) with the project's strict
   warnings and C11, leaving libraries such as GoogleTest alone;
-- gives the native tests HEXAPOD_ROOT and HEXAPOD_ROBOT, as CMake does.
+- gives the native tests HEXAPOD_ROOT and HEXAPOD_ROBOT, as CMake does;
+- adds the firmware's size flags (cmake/avr_size_flags.txt) on atmelavr.
 
 ``generate()`` is plain Python so the tests can run it without SCons.
 """
@@ -58,6 +59,17 @@ def _configure(env):
         return build_env.Object(node, CCFLAGS=build_env["CCFLAGS"] + WARNINGS)
 
     env.AddBuildMiddleware(strict)
+    if env.subst("$PIOPLATFORM") == "atmelavr":
+        # The firmware ELF is compiled and linked with the same size flags as
+        # in the CMake build; with LTO the code is generated at link time.
+        flags = avr_size_flags(root)
+        env.Append(CCFLAGS=flags, LINKFLAGS=flags + ["-Os", "-Wl,--relax"])
+
+
+def avr_size_flags(project_dir):
+    """The firmware's size flags, one per line in cmake/avr_size_flags.txt."""
+    with open(os.path.join(project_dir, "cmake", "avr_size_flags.txt")) as f:
+        return [line.strip() for line in f if line.strip()]
 
 
 try:

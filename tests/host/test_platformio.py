@@ -146,6 +146,17 @@ def test_prescript_generates_the_cmake_header(tmp_path, config):
                                      (ROOT / "CMakeLists.txt").read_text()).group(1).split()
 
 
+def test_prescript_adds_the_firmware_size_flags_cmake_compiles_with():
+    flags = _load_codegen_script().avr_size_flags(str(ROOT))
+    assert "-flto" in flags and "-mcall-prologues" in flags
+    cc = paths.build_dir() / "avr" / "compile_commands.json"
+    if not cc.is_file():
+        pytest.skip(f"{cc} missing: run `make firmware` first")
+    firmware = [e["command"].split() for e in json.loads(cc.read_text())
+                if "hexapod.elf.dir" in (e.get("output", "") or e["command"])]
+    assert firmware and all(set(flags) <= set(cmd) for cmd in firmware)
+
+
 def test_prescript_refuses_a_missing_description(tmp_path):
     mod = _load_codegen_script()
     with pytest.raises(SystemExit, match="robot description not found"):
