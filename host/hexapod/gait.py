@@ -75,11 +75,11 @@ class GaitParams:
     step_length_mm: float
     step_height_mm: float
     period_s: float
+    body_height_mm: float  # robot.toml [stance]; GaitParams.defaults() fills it
+    frame_hz: int          # robot.toml [gait] frame_rate_hz
     heading_deg: float = 0.0
     turn_deg: float = 0.0
-    body_height_mm: float = 90.0
     gait: str = "tripod"
-    frame_hz: int = 50
 
     @classmethod
     def defaults(cls, rb: robot_mod.Robot | None = None, **changes) -> "GaitParams":
