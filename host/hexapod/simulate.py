@@ -16,7 +16,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from . import dynamics, forces, gait
+from . import dynamics, forces, gait, kinematics
 from . import robot as robot_mod
 
 #: Gaits the gait reference walks.
@@ -45,17 +45,14 @@ class Analysis:
     qdd_rad_s2: np.ndarray
 
 
-def feet_in_body(rb: robot_mod.Robot, model: dynamics.LegModel, q_rad: np.ndarray) -> np.ndarray:
-    """Foot positions (N, 6, 3) in the body frame from joint angles (N, 6, 3)."""
-    n = q_rad.shape[0]
-    out = np.empty((n, len(rb.legs), 3))
-    for leg in rb.legs:
-        p = dynamics.foot_position(model, q_rad[:, leg.index])
-        c, s = np.cos(robot_mod.mount_yaw_rad(leg)), np.sin(robot_mod.mount_yaw_rad(leg))
-        out[:, leg.index, 0] = leg.mount_x_mm / 1000.0 + c * p[:, 0] - s * p[:, 1]
-        out[:, leg.index, 1] = leg.mount_y_mm / 1000.0 + s * p[:, 0] + c * p[:, 1]
-        out[:, leg.index, 2] = p[:, 2]
-    return out
+def feet_in_body(rb: robot_mod.Robot, q_rad: np.ndarray) -> np.ndarray:
+    """Foot positions (N, 6, 3) in the body frame, m, from joint angles (N, 6, 3), rad.
+
+    Eq 2 and the leg mounts of the reference kinematics, all legs at once.
+    """
+    kin = kinematics.Kinematics(rb)
+    legs = np.arange(len(rb.legs))
+    return kin.leg_to_body(legs, kin.fk(np.degrees(q_rad))) / 1000.0
 
 
 def analyse(rb: robot_mod.Robot, t_s, q_rad, qd_rad_s, qdd_rad_s2, support, *,
@@ -96,7 +93,7 @@ def analyse(rb: robot_mod.Robot, t_s, q_rad, qd_rad_s, qdd_rad_s2, support, *,
 
 
 def _chunk(rb, model, q, qd, qdd, sup, acc, w, dw, mu, out) -> None:
-    feet = feet_in_body(rb, model, q)
+    feet = feet_in_body(rb, q)
     W = forces.body_wrench(rb.total_mass_kg, acc, gravity_mps2=float(rb.raw["robot"]["gravity_mps2"]),
                            inertia_kgm2=forces.body_inertia_kgm2(rb), omega_rad_s=w, domega_rad_s2=dw)
     f0 = forces.min_norm_forces(feet, W, sup)

@@ -123,11 +123,15 @@ def test_gait_parameters_are_checked(rb):
             simulate.GaitParams.from_robot(rb, **bad)
 
 
-def test_feet_agree_with_the_reference_kinematics(rb):
+def test_feet_agree_with_the_dynamics_leg_model(rb):
+    """Body-frame feet, taken back into each leg frame, are the D-H model's foot."""
     k = kinematics.Kinematics(rb)
+    model = dynamics.leg_model(rb)
     rng = np.random.default_rng(11)
     q_deg = np.column_stack((rng.uniform(-60, 60, 40), rng.uniform(-60, 60, 40), rng.uniform(10, 150, 40)))
     q = np.radians(np.repeat(q_deg[:, None, :], 6, axis=1))
-    feet = simulate.feet_in_body(rb, dynamics.leg_model(rb), q)
+    feet = simulate.feet_in_body(rb, q)
+    assert feet.shape == (40, 6, 3)
     for leg in range(6):
-        np.testing.assert_allclose(feet[:, leg] * 1000.0, k.leg_to_body(leg, k.fk(q_deg)), atol=1e-9)
+        np.testing.assert_allclose(k.body_to_leg(leg, feet[:, leg] * 1000.0) / 1000.0,
+                                   dynamics.foot_position(model, q[:, leg]), atol=1e-12)
