@@ -34,6 +34,7 @@ if(CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
   if(EXISTS ${HEXAPOD_ROOT}/bench/CMakeLists.txt)
     add_subdirectory(bench)
   endif()
+  add_subdirectory(tests/e2e/avr)  # test programs for the emulator
 else()
   enable_testing()
   add_subdirectory(firmware)

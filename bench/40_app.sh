@@ -70,7 +70,7 @@ size = subprocess.run(["avr-size", "-A", str(paths.firmware_elf())], capture_out
 sec = {m.group(1): int(m.group(2)) for m in re.finditer(r"^(\.\w+)\s+(\d+)", size, re.M)}
 flash = sec.get(".text", 0) + sec.get(".data", 0)
 ram = sec.get(".data", 0) + sec.get(".bss", 0)
-# The budgets (the build itself checks the looser bootloader limit).
+# The budgets (the CMake build fails above them: FLASH_BUDGET_BYTES).
 print(f"bench app_size flash_bytes={flash} ram_bytes={ram} flash_budget=32768 ram_budget=2048 "
       f"flash_ok={int(flash <= 32768)} ram_ok={int(ram <= 2048)}")
 # Run once more for the stack: the emulator reports the high-water mark at exit.

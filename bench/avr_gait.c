@@ -12,6 +12,9 @@
  *                     motion is recomputed every frame meanwhile)
  *   gait_frame_<type>_turn  tripod, ripple and wave with a heading and a turn
  *   gait_check, gait_start  the checks before moving (command handling time)
+ *   gait_check_piece_max, gait_start_piece_max  the longest single piece of
+ *                     them (gait_check_step, gait_start_begin/step) over the
+ *                     three gaits with a heading and a turn
  */
 #include <stdint.h>
 
@@ -118,9 +121,50 @@ static void parts(void) {
   bench_report("gait_part_advance", "cycles", bench_elapsed(t0));
 }
 
+/* Worst single piece of the check and of the start (gait_check_step,
+ * gait_start_begin/step), which run between control frames: each must stay
+ * well inside a 200 Hz frame. */
+static void pieces_worst(void) {
+  uint32_t check_max = 0, start_max = 0;
+  for (uint8_t t = 0; t < GAIT_NUM_TYPES; t++) {
+    gait_params_t p;
+    gait_defaults(&p);
+    p.type = t;
+    p.heading_bam = 4096;
+    p.turn_bam = 2731;
+    gait_status_t st;
+    gait_check_begin(&p);
+    bool more = true;
+    while (more) {
+      uint32_t t0 = bench_cycles();
+      more = gait_check_step(&st);
+      uint32_t c = bench_elapsed(t0);
+      if (c > check_max) check_max = c;
+    }
+    if (st != GAIT_OK) bench_exit(6);
+    uint32_t t0 = bench_cycles();
+    st = gait_start_begin(&p);
+    uint32_t c = bench_elapsed(t0);
+    if (c > start_max) start_max = c;
+    if (st != GAIT_OK) bench_exit(6);
+    more = true;
+    while (more) {
+      t0 = bench_cycles();
+      more = gait_start_step(&st);
+      c = bench_elapsed(t0);
+      if (c > start_max) start_max = c;
+    }
+    if (st != GAIT_OK) bench_exit(6);
+    gait_halt();
+  }
+  bench_report("gait_check_piece_max", "cycles", check_max);
+  bench_report("gait_start_piece_max", "cycles", start_max);
+}
+
 int main(void) {
   bench_init();
   parts();
+  pieces_worst();
   {
     /* The checks gait_start and gait_set_params run before anything moves
      * (command handling, not the frame). */

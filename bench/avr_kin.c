@@ -13,10 +13,16 @@
  *   kin_fast_path_mismatch  AVR-only code against the portable C: the
  *                 assembly body transform on random poses and feet (near the
  *                 stance and anywhere in int16, so every error path runs; how
- *                 many were rejected is kin_fast_path_b2l_rejected) and the
- *                 fused fix_sincos_q15; any difference fails the bench
+ *                 many were rejected is kin_fast_path_b2l_rejected), the
+ *                 IK's steps (kin_rho_refine_fast, kin_dist2_fast,
+ *                 kin_cos3_fast, kin_l3_times_fast, kin_r_q7_fast,
+ *                 kin_sumsq_fast), the
+ *                 tick conversion (kin_leg_ticks_fast), kin_pose_prepare
+ *                 and the fused fix_sincos_q15; any difference fails the
+ *                 bench
  */
 #include <stdint.h>
+#include <string.h>
 
 #include "benchlib.h"
 #include "fixmath.h"
@@ -64,6 +70,60 @@ static uint32_t check_body_to_leg(void) {
     kin_status_t sb = kin_b2l_q6_fast(&pose, leg, &f, b);
     if (sa != sb || (sa == KIN_OK && (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]))) bad++;
     if (sa != KIN_OK) b2l_rejected++;
+  }
+  return bad;
+}
+
+/* kin_pose_prepare (assembly products) against its C on random angles. */
+static uint32_t check_pose(void) {
+  uint32_t bad = 0;
+  for (uint16_t i = 0; i < N_CHECKS; i++) {
+    kin_vec_q4mm_t t = {(int16_t)bench_rand(), (int16_t)bench_rand(), (int16_t)bench_rand()};
+    int16_t r = (int16_t)bench_rand(), pi = (int16_t)bench_rand(), y = (int16_t)bench_rand();
+    kin_pose_t a, b;
+    kin_pose_prepare(&a, &t, r, pi, y);
+    kin_pose_prepare_c(&b, &t, r, pi, y);
+    bad += memcmp(&a, &b, sizeof a) != 0;
+  }
+  return bad;
+}
+
+/* The assembly tick conversion against its C: random angles near the
+ * centre (mostly in range) and anywhere in int16 (out of range). */
+static uint32_t check_leg_ticks(void) {
+  uint32_t bad = 0;
+  for (uint16_t i = 0; i < N_CHECKS; i++) {
+    uint32_t r = bench_rand(), r2 = bench_rand();
+    kin_joints_bam_t q = {(int16_t)r, (int16_t)(r >> 16), (int16_t)r2};
+    if (i & 1u) { q.t1 = (int16_t)(q.t1 >> 2); q.t2 = (int16_t)(q.t2 >> 2); q.t3 = (int16_t)(q.t3 >> 2); }
+    uint8_t leg = (uint8_t)(i % KIN_NUM_LEGS);
+    uint16_t a[3] = {1, 2, 3}, b[3] = {1, 2, 3};
+    kin_status_t sa = kin_leg_ticks_c(leg, &q, a), sb = kin_leg_ticks_fast(leg, &q, b);
+    bad += sa != sb || a[0] != b[0] || a[1] != b[1] || a[2] != b[2];
+  }
+  return bad;
+}
+
+/* The IK's steps in assembly against their C: rho and d^2 for rho2 over
+ * the whole reach (and below 1 mm^2) with its own fix_rsqrt, z anywhere;
+ * cos t3, (rho - L1) and L3 c on random int32/int16 arguments. */
+static uint32_t check_rho_d2(void) {
+  uint32_t bad = 0;
+  for (uint16_t i = 0; i < N_CHECKS * 4u; i++) {
+    uint32_t rho2 = (bench_rand() % (17600ul * 17600ul)) >> (i & 1u ? (bench_rand() & 31u) : 0);
+    if (rho2 == 0) rho2 = 1;
+    fix_rsqrt_t rs;
+    fix_rsqrt(rho2, &rs);
+    int32_t ra = kin_rho_refine_c(rho2, rs.u16, rs.g_q14, rs.k), rb = kin_rho_refine_fast(rho2, rs.u16, rs.g_q14, rs.k);
+    int16_t z = (int16_t)bench_rand();
+    if (i & 2u) z = (int16_t)(z >> 1);
+    bad += ra != rb || kin_dist2_c(rho2, ra, z) != kin_dist2_fast(rho2, ra, z);
+    int32_t d2 = (int32_t)bench_rand();
+    if (i & 4u) d2 = (int32_t)((uint32_t)d2 >> 3); /* around the reach */
+    int16_t c = (int16_t)bench_rand(), base = (int16_t)bench_rand();
+    bad += kin_cos3_c(d2) != kin_cos3_fast(d2) || kin_r_q7_c(ra) != kin_r_q7_fast(ra) ||
+           kin_r_q7_c(d2) != kin_r_q7_fast(d2) || kin_l3_times_c(c, base) != kin_l3_times_fast(c, base) ||
+           kin_sumsq_c(c, base) != kin_sumsq_fast(c, base);
   }
   return bad;
 }
@@ -159,11 +219,11 @@ int main(void) {
   bench_report("body_to_leg", "cycles", sum_b2l / N_FRAMES);
   bench_report("joints_to_ticks", "cycles", sum_ticks / N_FRAMES);
   /* After the timed loops, so that they see the same random inputs as before. */
-  uint32_t b2l_mismatch = check_body_to_leg() + check_sincos();
+  uint32_t b2l_mismatch = check_body_to_leg() + check_sincos() + check_leg_ticks() + check_rho_d2() + check_pose();
   bench_report("kin_fast_path_mismatch", "count", b2l_mismatch);
   bench_report("kin_fast_path_b2l_rejected", "cases", b2l_rejected); /* of N_CHECKS: error paths taken */
   if (b2l_mismatch) {
-    bench_puts("kin: assembly body transform or fused sincos differs from the portable C\n");
+    bench_puts("kin: an assembly path (body transform, IK step, ticks, pose) or fused sincos differs from the portable C\n");
     bench_exit(1);
   }
   if (wrong) {

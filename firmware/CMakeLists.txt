@@ -24,15 +24,18 @@ if(CMAKE_SYSTEM_PROCESSOR STREQUAL "avr")
   endif()
   set_target_properties(hexapod.elf PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
-  # Budgets: flash is what the 2 KB bootloader leaves; static RAM (.data +
-  # .bss) leaves half of the 4 KB SRAM to the stack.
-  set(FLASH_MAX_BYTES 63488 CACHE STRING "application flash budget")
+  # Budgets: flash is what the 2 KB bootloader leaves (the board's limit,
+  # also PlatformIO's); the project's own budget (issue 6) is half of it, and
+  # this build fails above it, so that growth is noticed when it happens.
+  # Static RAM (.data + .bss) leaves half of the 4 KB SRAM to the stack.
+  set(FLASH_MAX_BYTES 63488 CACHE STRING "application flash the board takes")
+  set(FLASH_BUDGET_BYTES 32768 CACHE STRING "the project's flash budget (<= FLASH_MAX_BYTES)")
   set(RAM_MAX_BYTES 2048 CACHE STRING "static RAM budget (.data + .bss)")
   add_custom_command(TARGET hexapod.elf POST_BUILD
     COMMAND ${CMAKE_OBJCOPY} -O ihex -R .eeprom hexapod.elf hexapod.hex
     COMMAND ${CMAKE_SIZE} --format=avr --mcu=${AVR_MCU} hexapod.elf
     COMMAND ${Python3_EXECUTABLE} ${HEXAPOD_ROOT}/tools/avr_size_check.py hexapod.elf
-            --flash-max ${FLASH_MAX_BYTES} --ram-max ${RAM_MAX_BYTES}
+            --flash-max ${FLASH_BUDGET_BYTES} --ram-max ${RAM_MAX_BYTES}
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
     BYPRODUCTS ${CMAKE_BINARY_DIR}/hexapod.hex)
 else()

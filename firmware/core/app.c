@@ -5,6 +5,7 @@
 
 #include "app_internal.h"
 #include "cmd.h"
+#include "fmt.h"
 #include "hal.h"
 #include "posture.h"
 #include "robot_config.h"
@@ -48,6 +49,9 @@ bool app_ticks_within_limits(const uint16_t ticks[3 * KIN_NUM_LEGS])
     return true;
 }
 
+/* Out of line: each inlined 32-bit += costs ~40 bytes of flash on the AVR. */
+static __attribute__((noinline)) void add_u32(uint32_t *counter, uint32_t v) { *counter += v; }
+
 /* ---- states ---------------------------------------------------------------- */
 app_state_t app_state(void) { return g_app.state; }
 const uint16_t *app_goal_ticks(void) { return g_app.ticks; }
@@ -61,19 +65,13 @@ void app_stats_reset_window(void)
     stats.window_frames = 0;
 }
 
-const FLASH char *app_state_name(app_state_t s)
+/* In app_state_t order, then the name of anything else. */
+static const FLASH char STATE_NAMES[] =
+    "relaxed\0standing\0walking\0stopping\0sitting\0moving\0halted\0fault\0?";
+
+__attribute__((noinline)) const FLASH char *app_state_name(app_state_t s)
 {
-    switch (s) {
-    case APP_RELAXED: return FSTR("relaxed");
-    case APP_STANDING: return FSTR("standing");
-    case APP_WALKING: return FSTR("walking");
-    case APP_STOPPING: return FSTR("stopping");
-    case APP_SITTING: return FSTR("sitting");
-    case APP_MOVING: return FSTR("moving");
-    case APP_HALTED: return FSTR("halted");
-    case APP_FAULT: return FSTR("fault");
-    default: return FSTR("?");
-    }
+    return fmt_nth(STATE_NAMES, (uint8_t)(s < APP_NUM_STATES ? s : APP_NUM_STATES));
 }
 
 void app_sync_joints_from_ticks(void)
@@ -100,32 +98,37 @@ static void event_simple(const FLASH char *text)
 static void event_phase(const gait_events_t *ev)
 {
     if (!g_settings.events) return;
+    int32_t v[2] = {ev->step, (int32_t)hal_millis()};
     out_begin();
-    out_fstr(FSTR("# phase"));
-    out_kv_i32(FSTR("step"), ev->step);
-    out_key(FSTR("support"));
+    out_values32(FSTR("# phase step=" OUT_V0 " support="), v);
     for (uint8_t leg = 0; leg < KIN_NUM_LEGS; leg++)
         if (ev->support_mask & (1u << leg)) out_char((char)('1' + leg));
-    out_kv_i32(FSTR("t_ms"), (int32_t)hal_millis());
+    out_values32(FSTR(" t_ms=" OUT_V0), v + 1);
     out_end_event();
 }
 
 static void event_fault(const health_report_t *r)
 {
+    int16_t v[2] = {r->id, 0};
+    const FLASH char *more = FSTR("");
+    if (r->kind == HEALTH_VOLTAGE) {
+        v[1] = r->voltage_dv;
+        more = FSTR(" vbat=" OUT_V1);
+    } else if (r->kind == HEALTH_OVERHEAT) {
+        v[1] = r->temperature_c;
+        more = FSTR(" temp=" OUT_V0);
+    } else if (r->kind == HEALTH_OVERLOAD) {
+        v[1] = (int16_t)(r->load_raw & 0x3FFu);
+        more = FSTR(" load=" OUT_V0);
+    } else if (r->kind == HEALTH_BUS) {
+        more = FSTR(" result=");
+    }
     out_begin();
     out_fstr(FSTR("# fault "));
     out_fstr(health_kind_name(r->kind));
-    out_kv_i32(FSTR("id"), r->id);
-    if (r->kind == HEALTH_VOLTAGE) {
-        out_kv_fixed(FSTR("vbat"), r->voltage_dv, 1);
-    } else if (r->kind == HEALTH_OVERHEAT) {
-        out_kv_i32(FSTR("temp"), r->temperature_c);
-    } else if (r->kind == HEALTH_OVERLOAD) {
-        out_kv_i32(FSTR("load"), r->load_raw & 0x3FFu);
-    } else if (r->kind == HEALTH_BUS) {
-        out_key(FSTR("result"));
-        out_fstr(dxl_result_name(r->result));
-    }
+    out_values(FSTR(" id=" OUT_V0), v);
+    out_values(more, v + 1);
+    if (r->kind == HEALTH_BUS) out_fstr(dxl_result_name(r->result));
     out_end_event();
 }
 
@@ -159,11 +162,11 @@ static void check_link_timeout(void)
         g_app.link_fault_sent = false;
         return;
     }
-    if ((uint32_t)(hal_millis() - g_app.last_rx_ms) < timeout || g_app.link_fault_sent) return;
+    int32_t silent_ms = (int32_t)(hal_millis() - g_app.last_rx_ms);
+    if ((uint32_t)silent_ms < timeout || g_app.link_fault_sent) return;
     g_app.link_fault_sent = true;
     out_begin();
-    out_fstr(FSTR("# fault link"));
-    out_kv_i32(FSTR("silent_ms"), (int32_t)(hal_millis() - g_app.last_rx_ms));
+    out_values32(FSTR("# fault link silent_ms=" OUT_V0), &silent_ms);
     out_end_event();
     if (gait_request_stop() == GAIT_OK) g_app.state = APP_STOPPING;
 }
@@ -183,19 +186,22 @@ bool app_send_goal(void)
 }
 
 /* ---- the control frame ----------------------------------------------------- */
-static void frame_motion(void)
+/* Out of line: inlined into main, its locals (and posture_frame's) push
+ * main's stack frame past 63 bytes, beyond which the AVR reaches a local
+ * only through extra pointer arithmetic in every function using it. */
+static __attribute__((noinline)) void frame_motion(void)
 {
     uint16_t next[3 * KIN_NUM_LEGS];
     if (g_app.state == APP_MOVING) {
         bool done = false;
-        kin_joints_bam_t q[KIN_NUM_LEGS];
-        if (posture_frame(q, next, &done) != POSTURE_OK) {
+        /* g_app.q straight away: only a cache of the ticks' joints, which
+         * every reader syncs first (app_sync_joints_from_ticks). */
+        if (posture_frame(g_app.q, next, &done) != POSTURE_OK) {
             g_app.state = APP_FAULT;
             event_simple(FSTR("# fault posture"));
             return;
         }
         memcpy(g_app.ticks, next, sizeof next);
-        memcpy(g_app.q, q, sizeof q);
         if (done) g_app.state = g_app.move_target;
         return;
     }
@@ -203,10 +209,10 @@ static void frame_motion(void)
         gait_events_t ev;
         gait_status_t st = gait_frame(next, &ev);
         if (st != GAIT_OK) {
+            int16_t reason = st;
             g_app.state = APP_FAULT;
             out_begin();
-            out_fstr(FSTR("# fault gait reason="));
-            out_i32(st);
+            out_values(FSTR("# fault gait reason=" OUT_V0), &reason);
             out_end_event();
             return;
         }
@@ -242,10 +248,11 @@ void app_frame(void)
     check_link_timeout();
     health_due = true;
     uint32_t busy = hal_micros() - t0;
-    stats.frames++;
-    stats.window_frames++;
-    stats.busy_us_sum += busy;
-    if (busy > stats.busy_us_max) stats.busy_us_max = (uint16_t)(busy > 0xFFFFu ? 0xFFFFu : busy);
+    add_u32(&stats.frames, 1);
+    add_u32(&stats.window_frames, 1);
+    add_u32(&stats.busy_us_sum, busy);
+    uint16_t busy16 = busy > 0xFFFFu ? 0xFFFFu : (uint16_t)busy;
+    if (busy16 > stats.busy_us_max) stats.busy_us_max = busy16;
 }
 
 /* ---- host input ------------------------------------------------------------ */
@@ -263,7 +270,7 @@ void app_host_byte(uint8_t c)
     case CMD_FEED_TOO_LONG:
         /* Its final line must not land among a running job's lines. */
         if (g_app.job != JOB_NONE) too_long_pending = true;
-        else out_error(4, FSTR("line too long (max 63 characters)"));
+        else app_error(E_TOO_LONG);
         break;
     case CMD_FEED_LINE:
         line_pending = true;
@@ -298,7 +305,7 @@ static bool poll_host(void)
     } else if (too_long_pending) {
         if (out_room() < CMD_REPLY_RESERVE) return false;
         too_long_pending = false;
-        out_error(4, FSTR("line too long (max 63 characters)"));
+        app_error(E_TOO_LONG);
         return true;
     } else if (line_pending) {
         if (out_room() < CMD_REPLY_RESERVE) return false;
@@ -333,7 +340,7 @@ bool app_loop_once(void)
 {
     uint8_t due = hal_tick_take();
     if (due) {
-        if (due > 1) stats.overruns += (uint32_t)(due - 1u);
+        if (due > 1) add_u32(&stats.overruns, (uint32_t)(due - 1u));
         app_frame();
     }
     bool health = health_step();
@@ -371,12 +378,12 @@ void app_init(bool watchdog_reset, bool settings_ok)
     for (uint8_t i = 0; i < 3 * KIN_NUM_LEGS; i++) g_app.ticks[i] = ROBOT_SERVO_CENTRE_TICKS;
     g_app.last_rx_ms = hal_millis();
     hal_tick_start(g_settings.frame_hz);
+    int16_t servos = app_servo_startup();
     out_begin();
-    out_fstr(FSTR("# boot fw=" FW_NAME " version=" FW_VERSION));
-    out_key(FSTR("reset"));
+    out_fstr(FSTR("# boot fw=" FW_NAME " version=" FW_VERSION " reset="));
     out_fstr(watchdog_reset ? FSTR("watchdog") : FSTR("power"));
-    out_key(FSTR("settings"));
+    out_fstr(FSTR(" settings="));
     out_fstr(settings_ok ? FSTR("eeprom") : FSTR("defaults"));
-    out_kv_i32(FSTR("servos"), app_servo_startup());
+    out_values(FSTR(" servos=" OUT_V0), &servos);
     out_end_event();
 }

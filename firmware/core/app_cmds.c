@@ -4,54 +4,171 @@
 #include "app_internal.h"
 #include "cmd.h"
 #include "fixmath.h" /* posture.h uses FIX_DEG_TO_BAM */
+#include "fmt.h"
 #include "hal.h"
 #include "posture.h"
 #include "robot_config.h"
 #include "settings.h"
 #include "version.h"
 
-/* Compares a RAM word with a flash string (literals would cost RAM on the AVR). */
-static bool name_eq(const FLASH char *f, const char *s)
+#define NOINLINE __attribute__((noinline))
+#define STRINGIFY_(x) #x
+#define STRINGIFY(x) STRINGIFY_(x)
+
+/* ---- the table -------------------------------------------------------------- */
+/* (name, handler, words after the command min..max, argument specs, usage).
+ * The usage lines are one flash list in this order; `help` prints them, the
+ * long form is shared/protocol.md. A handler shared by several commands
+ * tells them apart by cur_cmd. */
+#define COMMANDS(X)                                                                     \
+    X(HELP, c_help, 0, 0, A_NONE, "help")                                               \
+    X(VERSION, c_version, 0, 0, A_NONE, "version")                                      \
+    X(STATUS, c_status, 0, 0, A_NONE, "status (also ?)")                                         \
+    X(STATS, c_stats, 0, 0, A_NONE, "stats (frame timing since the last stats)")                                            \
+    X(STAND, c_stand, 0, 0, A_NONE, "stand")                                            \
+    X(SIT, c_stand, 0, 0, A_NONE, "sit")                                                \
+    X(RELAX, c_torque, 0, 0, A_NONE, "relax (torque off)")                                        \
+    X(TORQUE, c_torque, 1, 1, A_NONE, "torque on|off")                                  \
+    X(GAIT, c_gait, 1, 1, A_NONE, "gait tripod|ripple|wave")                            \
+    X(WALK, c_walk, 3, 6, A_WALK, "walk <length_mm> <height_mm> <period_s> [cycles] [heading_deg] [turn_deg]") \
+    X(STOP, c_stop, 0, 0, A_NONE, "stop (finish the step, then stand)")                                               \
+    X(POSE, c_pose, 6, 6, A_POSE, "pose <x> <y> <z> <roll> <pitch> <yaw> (mm, deg)")    \
+    X(IK, c_ik, 3, 3, A_IK, "ik <x> <y> <z> (mm, nothing moves)")                                      \
+    X(FK, c_ik, 3, 3, A_FK, "fk <t1> <t2> <t3> (deg, nothing moves)")                                  \
+    X(SERVO, c_servo, 1, 2, A_SERVO, "servo <id> [ticks]")                              \
+    X(PING, c_servo, 1, 1, A_SERVO, "ping <id>")                                         \
+    X(SCAN, c_scan, 0, 0, A_NONE, "scan (ping ids 0..253)")                                               \
+    X(GET, c_get, 0, 1, A_NONE, "get [name]")                                           \
+    X(SET, c_set, 2, 2, A_NONE, "set <name> <value>")                                   \
+    X(SAVE, c_save, 0, 0, A_NONE, "save (settings to EEPROM)")                                               \
+    X(LOAD, c_save, 0, 0, A_NONE, "load (settings from EEPROM)")                                               \
+    X(DEFAULTS, c_save, 0, 0, A_NONE, "defaults")                                       \
+    X(SELFTEST, c_selftest, 1, 1, A_NONE, "selftest wdt (hangs: the watchdog resets)")
+
+#define CMD_ENUM(name, fn, lo, hi, args, usage) CMD_##name,
+enum { COMMANDS(CMD_ENUM) NUM_COMMANDS };
+#undef CMD_ENUM
+
+/* ---- error replies ------------------------------------------------------------ */
+/* One flash list of "<code byte><message>" (app_internal.h). */
+#define APP_ERR_TEXT(name, code, text) ERR_CODE_##code text "\0"
+#define ERR_CODE_1 "\1"
+#define ERR_CODE_2 "\2"
+#define ERR_CODE_3 "\3"
+#define ERR_CODE_4 "\4"
+#define ERR_CODE_5 "\5"
+#define ERR_CODE_6 "\6"
+#define ERR_CODE_7 "\7"
+#define ERR_CODE_8 "\10"
+#define ERR_CODE_9 "\11"
+#define ERR_CODE_10 "\12"
+#define ERR_CODE_11 "\13"
+#define ERR_CODE_12 "\14"
+#define ERR_CODE_13 "\15"
+#define ERR_CODE_14 "\16"
+static const FLASH char ERRORS[] = APP_ERRORS(APP_ERR_TEXT);
+
+void app_error_begin(app_error_t e)
 {
-    for (; *f && *s; f++, s++)
-        if (*f != *s) return false;
-    return *f == '\0' && *s == '\0';
+    const FLASH char *p = fmt_nth(ERRORS, (uint8_t)e);
+    out_error_begin((uint8_t)*p);
+    out_fstr(p + 1);
+}
+
+void app_error(app_error_t e)
+{
+    app_error_begin(e);
+    out_end();
+}
+
+/* The error, then a word of the command line. */
+static void error_word(app_error_t e, const char *word)
+{
+    app_error_begin(e);
+    out_str(word);
+    out_end();
+}
+
+/* A gait (1..5) or posture (1..3) status: BAD_PARAMS .. GAIT_BUSY in order. */
+static void error_status(uint8_t st, uint8_t last)
+{
+    app_error(st >= 1 && st <= last ? (app_error_t)(E_BAD_PARAMS + st - 1u) : E_BAD_PARAMS);
+}
+
+static void out_range(int32_t lo, int32_t hi, uint8_t decimals)
+{
+    out_fixed(lo, decimals);
+    out_fstr(FSTR(".."));
+    out_fixed(hi, decimals);
 }
 
 /* ---- unit conversions (command path only, not per frame) ----------------- */
-/* Kept out of line: each is used many times and inlined 32-bit arithmetic
- * costs flash on the AVR. */
-#define NOINLINE __attribute__((noinline))
-/* mm with 1 decimal (x10) <-> Q4 mm (x16), rounded to nearest. */
-static NOINLINE int16_t dmm_to_q4(int32_t dmm) { return (int16_t)((dmm * 8 + (dmm >= 0 ? 2 : -2)) / 5); }
-static NOINLINE int32_t q4_to_dmm(int32_t q4) { return (q4 * 5 + (q4 >= 0 ? 4 : -4)) / 8; }
-/* Degrees with 2 decimals (x100) <-> bam: 65536 / 36000 = 4096 / 2250. */
-static NOINLINE int16_t cdeg_to_bam(int32_t cdeg) { return (int16_t)((cdeg * 4096 + (cdeg >= 0 ? 1125 : -1125)) / 2250); }
-static NOINLINE int32_t bam_to_cdeg(int32_t bam) { return (bam * 1125 + (bam >= 0 ? 1024 : -1024)) / 2048; }
+/* v * mul / div rounded to nearest, halves away from zero. One shared copy:
+ * inlined 32-bit arithmetic costs flash on the AVR. */
+typedef enum { U_MM_TO_Q4 = 0, U_DEG_TO_BAM, U_Q4_TO_MM, U_BAM_TO_DEG, U_RAW, U_WHOLE } unit_t;
+/* mm with 1 decimal (x10) <-> Q4 mm (x16); degrees with 2 decimals (x100)
+ * <-> bam (65536 / 36000 = 4096 / 2250). */
+static const FLASH int16_t SCALE[4][2] = {{8, 5}, {4096, 2250}, {5, 8}, {1125, 2048}};
 
-/* Texts used by more than one reply (one flash copy each). */
-static const FLASH char s_not_whole[] = "not a whole number: ";
-static const FLASH char s_present_outside[] = "present position outside joint limits";
-static const FLASH char s_unknown_setting[] = "unknown setting (get lists them)";
-
-/* ---- argument helpers: each prints its own error and returns false ------- */
-static bool arg_fixed(const char *s, uint8_t decimals, int32_t lo, int32_t hi, int32_t *out)
+static NOINLINE int32_t convert(int32_t v, uint8_t unit)
 {
+    if (unit >= U_RAW) return v;
+    int16_t div = SCALE[unit][1];
+    return (v * SCALE[unit][0] + (v >= 0 ? div / 2 : -div / 2)) / div;
+}
+
+/* ---- arguments -------------------------------------------------------------- */
+/* `count` arguments in a row of one kind: a decimal number with `decimals`
+ * places (U_WHOLE: a whole number only), lo..hi in those units, stored
+ * converted by `unit` (int16: Q4 mm, bam, ms, ticks...). */
+typedef struct {
+    int32_t lo, hi;
+    uint8_t decimals, unit, count;
+} arg_spec_t;
+
+/* Ranges of shared/protocol.md. */
+static const FLASH arg_spec_t ARGS[] = {
+#define A_WALK 0
+    {0, 2000, 1, U_MM_TO_Q4, 1},         /* length, mm */
+    {1, 1000, 1, U_MM_TO_Q4, 1},         /* height, mm */
+    {200, 60000, 3, U_RAW, 1},           /* period, s -> ms */
+    {0, 10000, 0, U_WHOLE, 1},           /* cycles */
+    {-36000, 36000, 2, U_DEG_TO_BAM, 1}, /* heading, deg (+-360 folds into the bam circle) */
+    {-9000, 9000, 2, U_DEG_TO_BAM, 1},   /* turn, deg per cycle */
+#define A_POSE 6
+    {-800, 800, 1, U_MM_TO_Q4, 3},
+    {-4500, 4500, 2, U_DEG_TO_BAM, 3},
+#define A_IK 8
+    {-5000, 5000, 1, U_MM_TO_Q4, 3},
+#define A_FK 9
+    {-18000, 18000, 2, U_DEG_TO_BAM, 3},
+#define A_SERVO 10 /* also ping: the id */
+    {0, 253, 0, U_WHOLE, 1},
+    {0, ROBOT_SERVO_MAX_TICKS, 0, U_WHOLE, 1},
+#define A_SET 12
+    {-2000000000L, 2000000000L, 0, U_WHOLE, 1},
+#define A_NONE 0xFF
+};
+_Static_assert(sizeof ARGS / sizeof ARGS[0] == A_SET + 1, "the A_* indices match the table");
+
+/* One number by spec; prints its own error. */
+static bool arg_number(const char *s, const FLASH arg_spec_t *a, int32_t *out)
+{
+    uint8_t decimals = a->decimals;
     int32_t v;
-    if (!cmd_parse_fixed(s, decimals, &v)) {
-        out_error_begin(2);
-        out_fstr(FSTR("not a number: "));
-        out_str(s);
-        out_end();
+    if (a->unit == U_WHOLE && strchr(s, '.')) {
+        error_word(E_NOT_WHOLE, s);
         return false;
     }
-    if (v < lo || v > hi) {
-        out_error_begin(3);
+    if (!cmd_parse_fixed(s, decimals, &v)) {
+        error_word(E_NOT_NUMBER, s);
+        return false;
+    }
+    if (v < a->lo || v > a->hi) {
+        app_error_begin(E_OUTSIDE);
         out_str(s);
         out_fstr(FSTR(" outside "));
-        out_fixed(lo, decimals);
-        out_fstr(FSTR(".."));
-        out_fixed(hi, decimals);
+        out_range(a->lo, a->hi, decimals);
         out_end();
         return false;
     }
@@ -59,57 +176,57 @@ static bool arg_fixed(const char *s, uint8_t decimals, int32_t lo, int32_t hi, i
     return true;
 }
 
-static bool arg_int(const char *s, int32_t lo, int32_t hi, int32_t *out)
+/* argv[0..n-1] by the specs from a, converted into out[]. A heading of
+ * +-360 deg is +-65536 bam: the int16_t keeps it on the circle. */
+static bool parse_args(char **argv, uint8_t n, const FLASH arg_spec_t *a, int16_t *out)
 {
-    if (strchr(s, '.')) {
-        out_error_begin(2);
-        out_fstr(s_not_whole);
-        out_str(s);
-        out_end();
-        return false;
-    }
-    return arg_fixed(s, 0, lo, hi, out);
-}
-
-/* One argument's kind and range: a decimal number with `decimals` places
- * (0 with whole = a whole number only), lo..hi in those units. */
-typedef struct {
-    int32_t lo, hi;
-    uint8_t decimals;
-    bool whole;
-} arg_spec_t;
-
-/* Parses argv[0..n-1] by spec into out[]; the first bad one prints its error. */
-static bool parse_args(char **argv, uint8_t n, const FLASH arg_spec_t *spec, int32_t *out)
-{
+    uint8_t in_run = 0;
     for (uint8_t i = 0; i < n; i++) {
-        const FLASH arg_spec_t *a = &spec[i];
-        bool good = a->whole ? arg_int(argv[i], a->lo, a->hi, &out[i])
-                             : arg_fixed(argv[i], a->decimals, a->lo, a->hi, &out[i]);
-        if (!good) return false;
+        int32_t v;
+        if (!arg_number(argv[i], a, &v)) return false;
+        out[i] = (int16_t)convert(v, a->unit);
+        if (++in_run == a->count) {
+            a++;
+            in_run = 0;
+        }
     }
     return true;
 }
 
-/* Argument tables of the commands with numbers (shared/protocol.md ranges). */
-static const FLASH arg_spec_t WALK_ARGS[6] = {
-    {0, 2000, 1, false},        /* length, mm */
-    {1, 1000, 1, false},        /* height, mm */
-    {200, 60000, 3, false},     /* period, s */
-    {0, 10000, 0, true},        /* cycles */
-    {-36000, 36000, 2, false},  /* heading, deg */
-    {-9000, 9000, 2, false},    /* turn, deg per cycle */
-};
-static const FLASH arg_spec_t POSE_ARGS[6] = {
-    {-800, 800, 1, false}, {-800, 800, 1, false}, {-800, 800, 1, false},
-    {-4500, 4500, 2, false}, {-4500, 4500, 2, false}, {-4500, 4500, 2, false},
-};
-static const FLASH arg_spec_t IK_ARGS[3] = {
-    {-5000, 5000, 1, false}, {-5000, 5000, 1, false}, {-5000, 5000, 1, false},
-};
-static const FLASH arg_spec_t FK_ARGS[3] = {
-    {-18000, 18000, 2, false}, {-18000, 18000, 2, false}, {-18000, 18000, 2, false},
-};
+/* ---- replies ---------------------------------------------------------------- */
+/* A whole line: fmt with v[] (cmd.h OUT_V*). */
+static void reply(const FLASH char *fmt, const int16_t *v)
+{
+    out_begin();
+    out_values(fmt, v);
+    out_end();
+}
+
+static void ok(void) { reply(FSTR("ok"), NULL); }
+
+static void reply_dxl_error(dxl_result_t r, uint8_t id)
+{
+    bool silent = r == DXL_TIMEOUT || r == DXL_ECHO;
+    bool servo = r == DXL_SERVO_ERROR;
+    app_error_begin(silent ? E_SILENT : servo ? E_SERVO_ERROR : E_BUS);
+    out_i32(id);
+    if (silent) {
+        out_fstr(FSTR(" did not answer"));
+    } else if (servo) {
+        out_fstr(FSTR(" reported "));
+        const FLASH char *sep = FSTR("");
+        for (uint8_t bit = 0; bit < 8u; bit++) {
+            if (!(g_bus.last_error & (1u << bit))) continue;
+            out_fstr(sep);
+            out_fstr(dxl_error_label(bit));
+            sep = FSTR(",");
+        }
+    } else {
+        out_fstr(FSTR(": "));
+        out_fstr(dxl_result_name(r));
+    }
+    out_end();
+}
 
 /* ---- state guards ------------------------------------------------------------ */
 static bool motion_busy(void)
@@ -121,46 +238,23 @@ static bool motion_busy(void)
 /* Motion commands are refused while halted or in a fault. */
 static bool guard_motion_allowed(void)
 {
-    if (g_app.state == APP_HALTED) {
-        out_error(12, FSTR("halted: send stand or relax first"));
-        return false;
-    }
-    if (g_app.state == APP_FAULT) {
-        out_error(12, FSTR("fault: send stand or relax first"));
-        return false;
-    }
-    return true;
+    if (g_app.state != APP_HALTED && g_app.state != APP_FAULT) return true;
+    app_error_begin(E_HELD);
+    out_fstr(app_state_name(g_app.state));
+    out_fstr(FSTR(": send stand or relax first"));
+    out_end();
+    return false;
 }
 
 static bool guard_not_busy(void)
 {
-    if (motion_busy()) {
-        out_error(8, FSTR("busy: not while moving or walking (send stop)"));
-        return false;
-    }
-    return true;
+    if (!motion_busy()) return true;
+    app_error(E_BUSY);
+    return false;
 }
 
-static void reply_dxl_error(dxl_result_t r, uint8_t id)
-{
-    bool silent = r == DXL_TIMEOUT || r == DXL_ECHO;
-    bool servo = r == DXL_SERVO_ERROR;
-    out_error_begin(silent ? 9 : servo ? 10 : 11);
-    out_fstr(silent || servo ? FSTR("servo ") : FSTR("bus error with servo "));
-    out_i32(id);
-    if (silent) {
-        out_fstr(FSTR(" did not answer"));
-    } else if (servo) {
-        char bits[40];
-        dxl_format_error(bits, sizeof bits, g_bus.last_error);
-        out_fstr(FSTR(" reported "));
-        out_str(bits);
-    } else {
-        out_fstr(FSTR(": "));
-        out_fstr(dxl_result_name(r));
-    }
-    out_end();
-}
+/* A new motion of its own: neither busy nor halted (sit, pose, servo). */
+static NOINLINE bool guard_may_move(void) { return guard_not_busy() && guard_motion_allowed(); }
 
 /* Present joints of every servo (the robot may have been moved by hand). */
 static bool read_present_joints(void)
@@ -168,157 +262,154 @@ static bool read_present_joints(void)
     /* Servos powered after boot still have the factory return delay. */
     if (!g_app.servos_ready) app_servo_startup();
     for (uint8_t i = 0; i < ROBOT_NUM_SERVOS; i++) {
-        uint16_t pos;
-        dxl_result_t r = dxl_read_u16(&g_bus, dxl_robot_ids[i], 36, &pos);
+        uint8_t id = dxl_robot_ids[i];
+        dxl_result_t r = dxl_read_u16(&g_bus, id, DXL_ADDR_PRESENT_POSITION, &g_app.ticks[i]);
         if (r != DXL_OK) {
-            reply_dxl_error(r, dxl_robot_ids[i]);
+            reply_dxl_error(r, id);
             return false;
         }
-        g_app.ticks[i] = pos;
     }
     app_sync_joints_from_ticks();
     return true;
 }
 
-static void reply_posture_error(posture_status_t st)
+/* Torque on, holding the goals in g_app.ticks (checked first); false after
+ * its error reply. */
+static bool torque_on(void)
 {
-    if (st == POSTURE_ERR_UNREACHABLE) out_error(5, FSTR("target out of reach"));
-    else if (st == POSTURE_ERR_JOINT_LIMIT) out_error(6, FSTR("target outside joint limits"));
-    else out_error(3, FSTR("posture parameters out of range"));
+    if (!app_ticks_within_limits(g_app.ticks)) {
+        app_error(E_PRESENT);
+        return false;
+    }
+    app_send_goal();
+    dxl_result_t r = dxl_torque_all(&g_bus, true);
+    if (r != DXL_OK) {
+        reply_dxl_error(r, DXL_BROADCAST_ID);
+        return false;
+    }
+    g_app.torque_on = true;
+    return true;
 }
 
-/* Plans a posture move to the stance at (radius, height), moved by pose. */
-static bool start_posture(int16_t radius_q4mm, int16_t height_q4mm, const kin_pose_t *pose,
+/* Plans a posture move to the stance at (radius, height), moved by pose;
+ * replies `ok` or the error. */
+static void start_posture(int16_t radius_q4mm, int16_t height_q4mm, const kin_pose_t *pose,
                           app_state_t then, bool at_stance)
 {
     kin_joints_bam_t target[KIN_NUM_LEGS];
     posture_status_t st = posture_target(radius_q4mm, height_q4mm, pose, target);
-    if (st != POSTURE_OK) {
-        reply_posture_error(st);
-        return false;
+    if (st == POSTURE_OK) {
+        /* Where the servos are now: ours when torque is on and the state is known. */
+        bool known = g_app.torque_on && g_app.state != APP_RELAXED;
+        if (known) app_sync_joints_from_ticks(); /* the goals last sent, whatever sent them */
+        else if (!read_present_joints()) return;
+        st = posture_start(g_app.q, target, (uint16_t)POSTURE_DEFAULT_RATE_BAM_PER_S, g_settings.frame_hz);
     }
-    /* Where the servos are now: ours when torque is on and the state is known. */
-    bool known = g_app.torque_on && g_app.state != APP_RELAXED;
-    if (known) app_sync_joints_from_ticks(); /* the goals last sent, whatever sent them */
-    else if (!read_present_joints()) return false;
-    st = posture_start(g_app.q, target, (uint16_t)POSTURE_DEFAULT_RATE_BAM_PER_S, g_settings.frame_hz);
     if (st != POSTURE_OK) {
-        reply_posture_error(st);
-        return false;
+        error_status(st, POSTURE_ERR_JOINT_LIMIT);
+        return;
     }
-    if (!g_app.torque_on) {
-        /* Goal = present first, so switching torque on does not jerk. */
-        if (!app_send_goal()) {
-            out_error(6, s_present_outside);
-            posture_cancel();
-            return false;
-        }
-        dxl_result_t r = dxl_torque_all(&g_bus, true);
-        if (r != DXL_OK) {
-            posture_cancel();
-            reply_dxl_error(r, 254);
-            return false;
-        }
-        g_app.torque_on = true;
+    /* Goal = present first, so switching torque on does not jerk. */
+    if (!g_app.torque_on && !torque_on()) {
+        posture_cancel();
+        return;
     }
     gait_halt();
     g_app.state = APP_MOVING;
     g_app.move_target = then;
     g_app.at_stance = at_stance;
-    return true;
+    ok();
 }
 
 /* ---- handlers ---------------------------------------------------------------- */
-typedef void (*handler_t)(uint8_t argc, char **argv);
+/* argv[0] is the command word; v[] its numeric arguments, parsed and
+ * converted by the command's specs (zero when absent). cur_cmd tells the
+ * commands that share a handler apart. */
+typedef void (*handler_t)(uint8_t argc, char **argv, const int16_t *v);
+static uint8_t cur_cmd;
+static const FLASH char *cur_usage;
 
-/* Starts an `ok` line (one copy of the text and of the call pair). */
-static void ok_begin(void)
+static void error_usage(app_error_t e, const FLASH char *usage)
 {
-    out_begin();
-    out_fstr(FSTR("ok"));
-}
-
-static void ok(void)
-{
-    ok_begin();
+    app_error_begin(e);
+    out_fstr(usage);
     out_end();
 }
 
-static void c_help(uint8_t argc, char **argv)
+/* help, scan, get (all settings): lines a loop pass (app_job_step). */
+static NOINLINE void start_job(job_kind_t kind)
 {
-    (void)argc; (void)argv;
-    g_app.job = JOB_HELP;
+    g_app.job = kind;
     g_app.job_pos = 0;
+    g_app.job_found = 0;
 }
 
-static void c_version(uint8_t argc, char **argv)
+static void c_help(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
-    out_begin();
-    out_fstr(FSTR("ok fw=" FW_NAME " version=" FW_VERSION " protocol="));
-    out_i32(FW_PROTOCOL_VERSION);
-    out_fstr(FSTR(" robot=" ROBOT_DESC_SHA8));
-    out_end();
+    (void)argc; (void)argv; (void)v;
+    start_job(JOB_HELP);
 }
 
-static const FLASH char *gait_name(uint8_t type)
+static void c_version(uint8_t argc, char **argv, const int16_t *v)
 {
-    if (type == GAIT_RIPPLE) return FSTR("ripple");
-    if (type == GAIT_WAVE) return FSTR("wave");
-    return FSTR("tripod");
+    (void)argc; (void)argv; (void)v;
+    reply(FSTR("ok fw=" FW_NAME " version=" FW_VERSION " protocol=" STRINGIFY(FW_PROTOCOL_VERSION)
+               " robot=" ROBOT_DESC_SHA8),
+          NULL);
+}
+
+static const FLASH char GAIT_NAMES[] = "tripod\0ripple\0wave";
+
+static NOINLINE const FLASH char *gait_name(uint8_t type)
+{
+    return fmt_nth(GAIT_NAMES, type < GAIT_NUM_TYPES ? type : 0);
 }
 
 void app_print_status(const FLASH char *prefix, bool event)
 {
+    int32_t v[5] = {g_settings.frame_hz, gait_step(), (int32_t)hal_millis(), health_vbat_dv(),
+                    health_fault_count()};
     out_begin();
     out_fstr(prefix);
-    out_key(FSTR("state"));
+    out_fstr(FSTR(" state="));
     out_fstr(app_state_name(g_app.state));
-    out_key(FSTR("gait"));
+    out_fstr(FSTR(" gait="));
     out_fstr(gait_name(g_app.gait.type));
-    out_kv_i32(FSTR("frame_hz"), g_settings.frame_hz);
-    out_kv_i32(FSTR("step"), gait_step());
-    out_kv_i32(FSTR("t_ms"), (int32_t)hal_millis());
-    out_kv_fixed(FSTR("vbat"), health_vbat_dv(), 1);
-    out_kv_i32(FSTR("faults"), health_fault_count());
+    out_values32(FSTR(" frame_hz=" OUT_V0 " step=" OUT_V0 " t_ms=" OUT_V0 " vbat=" OUT_V1 " faults=" OUT_V0),
+                 v);
     if (event) out_end_event();
     else out_end();
 }
 
-static void c_status(uint8_t argc, char **argv)
+static void c_status(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
+    (void)argc; (void)argv; (void)v;
     app_print_status(FSTR("ok"), false);
 }
 
-static void c_stats(uint8_t argc, char **argv)
+static void c_stats(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
+    (void)argc; (void)argv; (void)v;
     const app_stats_t *s = app_stats();
-    uint32_t avg_us = s->window_frames ? s->busy_us_sum / s->window_frames : 0;
-    ok_begin();
-    out_kv_i32(FSTR("frames"), (int32_t)s->window_frames);
-    out_kv_i32(FSTR("overruns"), (int32_t)s->overruns);
-    out_kv_i32(FSTR("frame_us"), (int32_t)avg_us);
-    out_kv_i32(FSTR("frame_max_us"), s->busy_us_max);
-    out_kv_i32(FSTR("events_dropped"), (int32_t)out_events_dropped());
-    out_kv_i32(FSTR("refused"), s->sync_writes_refused);
+    int32_t o[6] = {(int32_t)s->window_frames, (int32_t)s->overruns,
+                    (int32_t)(s->window_frames ? s->busy_us_sum / s->window_frames : 0), s->busy_us_max,
+                    (int32_t)out_events_dropped(), s->sync_writes_refused};
+    out_begin();
+    out_values32(FSTR("ok frames=" OUT_V0 " overruns=" OUT_V0 " frame_us=" OUT_V0 " frame_max_us=" OUT_V0
+                      " events_dropped=" OUT_V0 " refused=" OUT_V0),
+                 o);
     out_end();
     app_stats_reset_window();
 }
 
-static void c_stand(uint8_t argc, char **argv)
+/* stand and sit: the same move to another stance. */
+static void c_stand(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
-    if (!guard_not_busy()) return;
-    if (start_posture(KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, NULL, APP_STANDING, true)) ok();
-}
-
-static void c_sit(uint8_t argc, char **argv)
-{
-    (void)argc; (void)argv;
-    if (!guard_not_busy() || !guard_motion_allowed()) return;
-    if (start_posture(KIN_SIT_RADIUS_Q4MM, KIN_SIT_HEIGHT_Q4MM, NULL, APP_SITTING, false)) ok();
+    (void)argc; (void)argv; (void)v;
+    bool sit = cur_cmd == CMD_SIT;
+    if (sit ? !guard_may_move() : !guard_not_busy()) return;
+    if (sit) start_posture(KIN_SIT_RADIUS_Q4MM, KIN_SIT_HEIGHT_Q4MM, NULL, APP_SITTING, false);
+    else start_posture(KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, NULL, APP_STANDING, true);
 }
 
 static void relax_all(void)
@@ -330,54 +421,29 @@ static void relax_all(void)
     g_app.at_stance = false;
     g_app.state = APP_RELAXED;
     if (r == DXL_OK) ok();
-    else reply_dxl_error(r, 254);
+    else reply_dxl_error(r, DXL_BROADCAST_ID);
 }
 
-static void c_relax(uint8_t argc, char **argv)
+/* torque on|off, and relax (= torque off). */
+static void c_torque(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
-    relax_all();
-}
-
-static void c_torque(uint8_t argc, char **argv)
-{
-    (void)argc;
-    if (name_eq(FSTR("off"), argv[1])) {
+    (void)v;
+    if (argc == 1 || cmd_word_eq(FSTR("off"), argv[1])) {
         relax_all();
         return;
     }
-    if (!name_eq(FSTR("on"), argv[1])) {
-        out_error(2, FSTR("torque on|off"));
+    if (!cmd_word_eq(FSTR("on"), argv[1])) {
+        error_usage(E_USAGE, cur_usage);
         return;
     }
     if (!guard_not_busy()) return;
     if (!g_app.torque_on) {
         /* Hold where the servos are now. */
-        if (!read_present_joints()) return;
-        if (!app_ticks_within_limits(g_app.ticks)) {
-            out_error(6, s_present_outside);
-            return;
-        }
-        app_send_goal();
-        dxl_result_t r = dxl_torque_all(&g_bus, true);
-        if (r != DXL_OK) {
-            reply_dxl_error(r, 254);
-            return;
-        }
-        g_app.torque_on = true;
+        if (!read_present_joints() || !torque_on()) return;
         if (g_app.state == APP_RELAXED) g_app.state = APP_STANDING;
         g_app.at_stance = false;
     }
     ok();
-}
-
-static bool parse_gait(const char *s, uint8_t *type)
-{
-    if (name_eq(FSTR("tripod"), s)) *type = GAIT_TRIPOD;
-    else if (name_eq(FSTR("ripple"), s)) *type = GAIT_RIPPLE;
-    else if (name_eq(FSTR("wave"), s)) *type = GAIT_WAVE;
-    else return false;
-    return true;
 }
 
 /* `walk` may start or change the walk now (else prints why not). */
@@ -385,26 +451,17 @@ static bool walk_allowed(void)
 {
     if (!guard_motion_allowed()) return false;
     if (g_app.state == APP_MOVING || g_app.state == APP_STOPPING) {
-        out_error(8, FSTR("busy: wait for the move or the stop to finish"));
+        app_error(E_BUSY_WAIT);
         return false;
     }
     if (g_app.state != APP_WALKING && !(g_app.state == APP_STANDING && g_app.at_stance)) {
-        out_error(8, FSTR("not standing in the stance: send stand first"));
+        app_error(E_NOT_STANCE);
         return false;
     }
     return true;
 }
 
-static void reply_gait_error(gait_status_t st)
-{
-    switch (st) {
-    case GAIT_ERR_UNREACHABLE: out_error(5, FSTR("a foot target is out of reach")); break;
-    case GAIT_ERR_JOINT_LIMIT: out_error(6, FSTR("a foot target needs a joint outside its limits")); break;
-    case GAIT_ERR_UNSTABLE: out_error(7, FSTR("unstable: stability margin would go negative")); break;
-    case GAIT_ERR_STATE: out_error(8, FSTR("busy: gait cannot change now")); break;
-    default: out_error(3, FSTR("gait parameters out of range")); break;
-    }
-}
+static void reply_gait_error(gait_status_t st) { error_status((uint8_t)st, GAIT_ERR_STATE); }
 
 /* The end of `gait`: new parameters while walking (checked), or for the next walk. */
 static void gait_apply(const gait_params_t *p)
@@ -416,7 +473,7 @@ static void gait_apply(const gait_params_t *p)
             return;
         }
     } else if (g_app.state == APP_STOPPING) {
-        out_error(8, FSTR("busy: stopping"));
+        app_error(E_BUSY_WAIT);
         return;
     }
     g_app.gait = *p;
@@ -426,59 +483,52 @@ static void gait_apply(const gait_params_t *p)
     out_end();
 }
 
-static void c_gait(uint8_t argc, char **argv)
+static void c_gait(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc;
-    uint8_t type;
-    if (!parse_gait(argv[1], &type)) {
-        out_error(2, FSTR("gait tripod|ripple|wave"));
-        return;
-    }
+    (void)argc; (void)v;
+    uint8_t type = 0;
+    while (!cmd_word_eq(gait_name(type), argv[1]))
+        if (++type == GAIT_NUM_TYPES) {
+            error_usage(E_USAGE, cur_usage);
+            return;
+        }
     gait_params_t p = g_app.gait;
     p.type = type;
     if (g_app.state == APP_WALKING) {
         /* Checked in pieces between frames (job_check), then applied. */
         gait_check_begin(&p);
-        g_app.job = JOB_GAIT;
-        g_app.job_pos = 0;
+        start_job(JOB_GAIT);
         return;
     }
     gait_apply(&p);
 }
 
-static void c_walk(uint8_t argc, char **argv)
+static void c_walk(uint8_t argc, char **argv, const int16_t *v)
 {
-    /* length (0.1 mm), height (0.1 mm), period (ms), cycles, heading and
-     * turn (0.01 deg); the optional ones default to 0. */
-    int32_t v[6] = {0, 0, 0, 0, 0, 0};
-    if (!parse_args(argv + 1, (uint8_t)(argc - 1u), WALK_ARGS, v)) return;
-    int32_t len_dmm = v[0], height_dmm = v[1], period_ms = v[2], cycles = v[3];
-    int32_t heading_cdeg = v[4], turn_cdeg = v[5];
+    /* length and height (Q4 mm), period (ms), cycles, heading and turn
+     * (bam); the optional ones are 0. */
+    (void)argc; (void)argv;
     if (!walk_allowed()) return;
     uint8_t vbat = health_vbat_dv();
     if (vbat && vbat < g_settings.vbat_min_dv) {
-        out_error_begin(13);
-        out_fstr(FSTR("supply voltage low: "));
+        app_error_begin(E_VBAT);
         out_fixed(vbat, 1);
         out_fstr(FSTR(" V"));
         out_end();
         return;
     }
     gait_params_t p = g_app.gait;
-    p.step_length_q4mm = dmm_to_q4(len_dmm);
-    p.step_height_q4mm = dmm_to_q4(height_dmm);
-    p.period_ms = (uint16_t)period_ms;
-    /* heading -360..360 folds into the bam circle. */
-    p.heading_bam = cdeg_to_bam(heading_cdeg > 18000 ? heading_cdeg - 36000
-                                : heading_cdeg < -18000 ? heading_cdeg + 36000 : heading_cdeg);
-    p.turn_bam = cdeg_to_bam(turn_cdeg);
+    p.step_length_q4mm = v[0];
+    p.step_height_q4mm = v[1];
+    p.period_ms = (uint16_t)v[2];
+    p.heading_bam = v[4];
+    p.turn_bam = v[5];
     p.frame_hz = g_settings.frame_hz;
     /* The checks (tens of ms) run in pieces between frames, then the start
      * (one swing stage a piece) or the change: job_check. */
     gait_check_begin(&p);
-    g_app.job = JOB_WALK;
-    g_app.job_pos = 0;
-    g_app.job_cycles = (uint16_t)cycles;
+    start_job(JOB_WALK);
+    g_app.job_cycles = (uint16_t)v[3];
 }
 
 /* The end of `walk`: bookkeeping and the final line, or the error. */
@@ -496,10 +546,8 @@ static void walk_done(gait_status_t st)
     g_app.link_fault_sent = false;
     uint16_t steps = (uint16_t)(g_app.job_cycles * gait_steps_per_cycle(p->type));
     g_app.walk_steps_limit = g_app.job_cycles ? (uint16_t)(gait_step() + steps) : 0;
-    ok_begin();
-    out_kv_i32(FSTR("frames_per_step"), gait_frames_per_step());
-    out_kv_fixed(FSTR("margin"), q4_to_dmm(gait_check_margin_q4mm()), 1);
-    out_end();
+    int16_t o[2] = {(int16_t)gait_frames_per_step(), (int16_t)convert(gait_check_margin_q4mm(), U_Q4_TO_MM)};
+    reply(FSTR("ok frames_per_step=" OUT_V0 " margin=" OUT_V1), o);
 }
 
 /* One piece of a `walk` or `gait` check, start or change (JOB_WALK,
@@ -543,9 +591,9 @@ static bool job_check(void)
     return false;
 }
 
-static void c_stop(uint8_t argc, char **argv)
+static void c_stop(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
+    (void)argc; (void)argv; (void)v;
     if (g_app.state == APP_WALKING) {
         gait_status_t st = gait_request_stop();
         if (st != GAIT_OK) {
@@ -557,66 +605,67 @@ static void c_stop(uint8_t argc, char **argv)
     ok();
 }
 
-static void c_pose(uint8_t argc, char **argv)
+/* Stability of a body moved by (x, y): the feet stay where they are, the
+ * CoM (body centre) moves. Its own stack frame: with c_pose's locals it
+ * would pass the 63 bytes the AVR addresses directly. */
+static NOINLINE bool pose_stable(int16_t x_q4mm, int16_t y_q4mm)
 {
-    (void)argc;
-    int32_t v[6];
-    if (!parse_args(argv + 1, 6, POSE_ARGS, v)) return;
-    if (!guard_not_busy() || !guard_motion_allowed()) return;
-    if (g_app.state != APP_STANDING) {
-        out_error(8, FSTR("not standing: send stand first"));
-        return;
-    }
-    kin_vec_q4mm_t t = {dmm_to_q4(v[0]), dmm_to_q4(v[1]), dmm_to_q4(v[2])};
-    kin_pose_t pose;
-    kin_pose_prepare(&pose, &t, cdeg_to_bam(v[3]), cdeg_to_bam(v[4]), cdeg_to_bam(v[5]));
-    /* Stability: the feet stay where they are; the CoM (body centre) moves by t. */
     kin_vec_q4mm_t feet[KIN_NUM_LEGS];
     for (uint8_t leg = 0; leg < KIN_NUM_LEGS; leg++) {
         kin_stance_foot_body(leg, KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, &feet[leg]);
-        feet[leg].x = (int16_t)(feet[leg].x - t.x);
-        feet[leg].y = (int16_t)(feet[leg].y - t.y);
+        feet[leg].x = (int16_t)(feet[leg].x - x_q4mm);
+        feet[leg].y = (int16_t)(feet[leg].y - y_q4mm);
     }
-    if (gait_support_margin_q4mm(feet, (uint8_t)((1u << KIN_NUM_LEGS) - 1u)) < 0) {
-        out_error(7, FSTR("unstable: the body centre would leave the support polygon"));
-        return;
-    }
-    bool zero = !v[0] && !v[1] && !v[2] && !v[3] && !v[4] && !v[5];
-    if (start_posture(KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, &pose, APP_STANDING, zero)) ok();
+    return gait_support_margin_q4mm(feet, (uint8_t)((1u << KIN_NUM_LEGS) - 1u)) >= 0;
 }
 
-static void c_ik(uint8_t argc, char **argv)
+static void c_pose(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc;
-    int32_t v[3];
-    if (!parse_args(argv + 1, 3, IK_ARGS, v)) return;
-    kin_vec_q4mm_t p = {dmm_to_q4(v[0]), dmm_to_q4(v[1]), dmm_to_q4(v[2])};
-    kin_joints_bam_t q;
-    kin_status_t st = kin_leg_ik(&p, &q);
-    if (st != KIN_OK) {
-        reply_posture_error(st == KIN_OUT_OF_REACH ? POSTURE_ERR_UNREACHABLE : POSTURE_ERR_JOINT_LIMIT);
+    (void)argc; (void)argv;
+    if (!guard_may_move()) return;
+    if (g_app.state != APP_STANDING) {
+        app_error(E_NOT_STANCE);
         return;
     }
-    ok_begin();
-    out_kv_fixed(FSTR("t1"), bam_to_cdeg(q.t1), 2);
-    out_kv_fixed(FSTR("t2"), bam_to_cdeg(q.t2), 2);
-    out_kv_fixed(FSTR("t3"), bam_to_cdeg(q.t3), 2);
-    out_end();
+    if (!pose_stable(v[0], v[1])) {
+        app_error(E_UNSTABLE);
+        return;
+    }
+    kin_vec_q4mm_t t;
+    memcpy(&t, v, sizeof t);
+    kin_pose_t pose;
+    kin_pose_prepare(&pose, &t, v[3], v[4], v[5]);
+    /* Nonzero arguments stay nonzero converted (the scales are > 1). */
+    bool zero = true;
+    for (uint8_t i = 0; i < 6; i++)
+        if (v[i]) zero = false;
+    start_posture(KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, &pose, APP_STANDING, zero);
 }
 
-static void c_fk(uint8_t argc, char **argv)
+/* ik and fk: leg-frame kinematics, nothing moves. */
+static void c_ik(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc;
-    int32_t v[3];
-    if (!parse_args(argv + 1, 3, FK_ARGS, v)) return;
-    kin_joints_bam_t q = {cdeg_to_bam(v[0]), cdeg_to_bam(v[1]), cdeg_to_bam(v[2])};
-    kin_vec_q4mm_t p;
-    kin_leg_fk(&q, &p);
-    ok_begin();
-    out_kv_fixed(FSTR("x"), q4_to_dmm(p.x), 1);
-    out_kv_fixed(FSTR("y"), q4_to_dmm(p.y), 1);
-    out_kv_fixed(FSTR("z"), q4_to_dmm(p.z), 1);
-    out_end();
+    (void)argc; (void)argv;
+    union {
+        kin_vec_q4mm_t p;
+        kin_joints_bam_t q;
+        int16_t a[3];
+    } in, res;
+    int16_t o[3];
+    memcpy(in.a, v, sizeof in.a);
+    bool fk = cur_cmd == CMD_FK;
+    if (fk) {
+        kin_leg_fk(&in.q, &res.p);
+    } else {
+        kin_status_t st = kin_leg_ik(&in.p, &res.q);
+        if (st != KIN_OK) {
+            app_error(st == KIN_OUT_OF_REACH ? E_REACH : E_LIMITS);
+            return;
+        }
+    }
+    for (uint8_t i = 0; i < 3; i++) o[i] = (int16_t)convert(res.a[i], fk ? U_Q4_TO_MM : U_BAM_TO_DEG);
+    reply(fk ? FSTR("ok x=" OUT_V1 " y=" OUT_V1 " z=" OUT_V1) : FSTR("ok t1=" OUT_V2 " t2=" OUT_V2 " t3=" OUT_V2),
+          o);
 }
 
 /* Index of a robot servo by ID, or -1. */
@@ -627,177 +676,146 @@ static int8_t servo_index(uint8_t id)
     return -1;
 }
 
-static void c_servo(uint8_t argc, char **argv)
+/* servo <id> reads it, servo <id> <ticks> moves it; ping <id>. */
+static void c_servo(uint8_t argc, char **argv, const int16_t *v)
 {
-    int32_t id, goal;
-    if (!arg_int(argv[1], 0, 253, &id)) return;
-    if (argc == 2) {
+    (void)argv;
+    uint8_t id = (uint8_t)v[0];
+    uint16_t goal = (uint16_t)v[1];
+    dxl_result_t r;
+    if (cur_cmd == CMD_PING) {
+        r = dxl_ping(&g_bus, id);
+        if (r == DXL_OK) {
+            reply(FSTR("ok id=" OUT_V0), v);
+            return;
+        }
+    } else if (argc == 2) {
         dxl_health_t h;
-        dxl_result_t r = dxl_health(&g_bus, (uint8_t)id, &h);
-        if (r != DXL_OK) {
-            reply_dxl_error(r, (uint8_t)id);
+        r = dxl_health(&g_bus, id, &h);
+        if (r == DXL_OK) {
+            int16_t o[5] = {id, (int16_t)h.position_ticks, h.voltage_dv, h.temperature_c,
+                            (int16_t)h.load_raw};
+            reply(FSTR("ok id=" OUT_V0 " pos=" OUT_V0 " volt=" OUT_V1 " temp=" OUT_V0 " load=" OUT_V0), o);
             return;
         }
-        ok_begin();
-        out_kv_i32(FSTR("id"), id);
-        out_kv_i32(FSTR("pos"), h.position_ticks);
-        out_kv_fixed(FSTR("volt"), h.voltage_dv, 1);
-        out_kv_i32(FSTR("temp"), h.temperature_c);
-        out_kv_i32(FSTR("load"), h.load_raw);
-        out_end();
-        return;
-    }
-    if (!arg_int(argv[2], 0, ROBOT_SERVO_MAX_TICKS, &goal)) return;
-    int8_t i = servo_index((uint8_t)id);
-    if (i < 0) {
-        out_error(3, FSTR("not a servo of this robot (see robot.toml)"));
-        return;
-    }
-    if (!guard_not_busy() || !guard_motion_allowed()) return;
-    if ((uint16_t)goal < app_tick_min((uint8_t)i) || (uint16_t)goal > app_tick_max((uint8_t)i)) {
-        out_error_begin(6);
-        out_fstr(FSTR("outside joint limits "));
-        out_i32(app_tick_min((uint8_t)i));
-        out_fstr(FSTR(".."));
-        out_i32(app_tick_max((uint8_t)i));
-        out_end();
-        return;
-    }
-    dxl_result_t r = dxl_write_u16(&g_bus, (uint8_t)id, 30, (uint16_t)goal);
-    if (r != DXL_OK) {
-        reply_dxl_error(r, (uint8_t)id);
-        return;
-    }
-    /* The frame's hold keeps this goal. */
-    g_app.ticks[i] = (uint16_t)goal;
-    app_sync_joints_from_ticks();
-    g_app.at_stance = false;
-    ok_begin();
-    out_kv_i32(FSTR("id"), id);
-    out_kv_i32(FSTR("goal"), goal);
-    out_end();
-}
-
-static void c_ping(uint8_t argc, char **argv)
-{
-    (void)argc;
-    int32_t id;
-    if (!arg_int(argv[1], 0, 253, &id)) return;
-    dxl_result_t r = dxl_ping(&g_bus, (uint8_t)id);
-    if (r != DXL_OK) {
-        reply_dxl_error(r, (uint8_t)id);
-        return;
-    }
-    ok_begin();
-    out_kv_i32(FSTR("id"), id);
-    out_end();
-}
-
-static void c_scan(uint8_t argc, char **argv)
-{
-    (void)argc; (void)argv;
-    if (!guard_not_busy()) return;
-    g_app.job = JOB_SCAN;
-    g_app.job_pos = 0;
-    g_app.job_found = 0;
-}
-
-static void c_get(uint8_t argc, char **argv)
-{
-    if (argc == 2) {
-        int32_t v;
-        if (!settings_get(argv[1], &v)) {
-            out_error(2, s_unknown_setting);
+    } else {
+        int8_t i = servo_index(id);
+        if (i < 0) {
+            app_error(E_NOT_SERVO);
             return;
         }
-        out_begin();
-        out_fstr(FSTR("  "));
-        out_str(argv[1]);
-        out_char('=');
-        out_i32(v);
-        out_end();
-        ok();
-        return;
+        if (!guard_may_move()) return;
+        uint16_t lo = app_tick_min((uint8_t)i), hi = app_tick_max((uint8_t)i);
+        if (goal < lo || goal > hi) {
+            app_error_begin(E_SERVO_LIMITS);
+            out_range(lo, hi, 0);
+            out_end();
+            return;
+        }
+        r = dxl_write_u16(&g_bus, id, DXL_ADDR_GOAL_POSITION, goal);
+        if (r == DXL_OK) {
+            /* The frame's hold keeps this goal. */
+            g_app.ticks[i] = goal;
+            app_sync_joints_from_ticks();
+            g_app.at_stance = false;
+            int16_t o[2] = {id, (int16_t)goal};
+            reply(FSTR("ok id=" OUT_V0 " goal=" OUT_V0), o);
+            return;
+        }
     }
-    g_app.job = JOB_GET;
-    g_app.job_pos = 0;
+    reply_dxl_error(r, id);
 }
 
-static void c_set(uint8_t argc, char **argv)
+static void c_scan(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc;
-    int32_t v, old;
-    if (!settings_get(argv[1], &old)) {
-        out_error(2, s_unknown_setting);
-        return;
-    }
-    if (!cmd_parse_int(argv[2], &v)) {
-        out_error_begin(2);
-        out_fstr(s_not_whole);
-        out_str(argv[2]);
-        out_end();
-        return;
-    }
-    bool rate = name_eq(FSTR("frame_hz"), argv[1]);
-    if (rate && motion_busy()) {
-        out_error(8, FSTR("busy: frame_hz changes only while not moving"));
-        return;
-    }
-    if (settings_set(argv[1], v) != SET_OK) {
-        out_error(3, rate ? FSTR("frame_hz must be 50, 100 or 200") : FSTR("value out of range"));
-        return;
-    }
-    if (rate && v != old) {
-        g_app.gait.frame_hz = (uint16_t)v;
-        hal_tick_start((uint16_t)v);
-    }
+    (void)argc; (void)argv; (void)v;
+    if (guard_not_busy()) start_job(JOB_SCAN);
+}
+
+/* prefix, then `name=value` of setting i. */
+static void reply_setting(const FLASH char *prefix, uint8_t i)
+{
+    int32_t v = 0;
+    settings_get_index((int8_t)i, &v);
     out_begin();
-    out_fstr(FSTR("ok "));
-    out_str(argv[1]);
-    out_char('=');
-    out_i32(v);
+    out_fstr(prefix);
+    out_fstr(settings_name(i));
+    out_values32(FSTR("=" OUT_V0), &v);
     out_end();
 }
 
-static void c_save(uint8_t argc, char **argv)
+/* The named setting, or (-1) its error reply. */
+static int8_t find_setting(const char *name)
 {
-    (void)argc; (void)argv;
-    settings_save();
+    int8_t i = settings_find(name);
+    if (i < 0) app_error(E_UNKNOWN_SETTING);
+    return i;
+}
+
+static void c_get(uint8_t argc, char **argv, const int16_t *v)
+{
+    (void)v;
+    if (argc == 1) {
+        start_job(JOB_GET);
+        return;
+    }
+    int8_t i = find_setting(argv[1]);
+    if (i < 0) return;
+    reply_setting(FSTR("  "), (uint8_t)i);
     ok();
 }
 
-static void c_load(uint8_t argc, char **argv)
+static void c_set(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
+    (void)argc; (void)v;
+    int32_t value;
+    int8_t i = find_setting(argv[1]);
+    if (i < 0 || !arg_number(argv[2], &ARGS[A_SET], &value)) return;
+    bool rate = i == SETTING_FRAME_HZ;
+    uint16_t old = g_settings.frame_hz;
+    if (rate && motion_busy()) {
+        app_error(E_BUSY);
+        return;
+    }
+    if (settings_set_index(i, value) != SET_OK) {
+        app_error(rate ? E_RATE : E_VALUE);
+        return;
+    }
+    if (rate && value != old) {
+        g_app.gait.frame_hz = (uint16_t)value;
+        hal_tick_start((uint16_t)value);
+    }
+    reply_setting(FSTR("ok "), (uint8_t)i);
+}
+
+/* save, load and defaults. A new frame rate applies at once, or (while
+ * moving) not at all. */
+static void c_save(uint8_t argc, char **argv, const int16_t *v)
+{
+    (void)argc; (void)argv; (void)v;
     uint16_t rate = g_settings.frame_hz;
-    bool good = settings_load();
-    if (motion_busy() && g_settings.frame_hz != rate) g_settings.frame_hz = rate; /* applies when idle */
-    else if (g_settings.frame_hz != rate) hal_tick_start(g_settings.frame_hz);
+    bool good = true;
+    if (cur_cmd == CMD_SAVE) settings_save();
+    else if (cur_cmd == CMD_LOAD) good = settings_load();
+    else settings_defaults(&g_settings);
+    if (g_settings.frame_hz != rate) {
+        if (motion_busy()) g_settings.frame_hz = rate;
+        else hal_tick_start(g_settings.frame_hz);
+    }
     g_app.gait.frame_hz = g_settings.frame_hz;
     if (good) ok();
-    else out_error(14, FSTR("settings: EEPROM checksum bad, defaults in use"));
+    else app_error(E_EEPROM);
 }
 
-static void c_defaults(uint8_t argc, char **argv)
+static void c_selftest(uint8_t argc, char **argv, const int16_t *v)
 {
-    (void)argc; (void)argv;
-    uint16_t rate = g_settings.frame_hz;
-    settings_defaults(&g_settings);
-    if (motion_busy()) g_settings.frame_hz = rate;
-    else if (g_settings.frame_hz != rate) hal_tick_start(g_settings.frame_hz);
-    g_app.gait.frame_hz = g_settings.frame_hz;
-    ok();
-}
-
-static void c_selftest(uint8_t argc, char **argv)
-{
-    (void)argc;
-    if (!name_eq(FSTR("wdt"), argv[1])) {
-        out_error(2, FSTR("selftest wdt"));
+    (void)argc; (void)v;
+    if (!cmd_word_eq(FSTR("wdt"), argv[1])) {
+        error_usage(E_USAGE, cur_usage);
         return;
     }
     if (g_app.state != APP_RELAXED && g_app.state != APP_HALTED) {
-        out_error(8, FSTR("busy: relax first"));
+        app_error(E_NOT_RELAXED);
         return;
     }
     ok();
@@ -807,100 +825,58 @@ static void c_selftest(uint8_t argc, char **argv)
     }
 }
 
-/* ---- the table -------------------------------------------------------------- */
 typedef struct {
-    const FLASH char *name;
     handler_t fn;
     uint8_t min_args, max_args; /* words after the command */
-    const FLASH char *usage;
+    uint8_t args;               /* first spec in ARGS, A_NONE: none */
 } command_t;
 
-static const FLASH char n_help[] = "help", u_help[] = "help: this list";
-static const FLASH char n_version[] = "version", u_version[] = "version: firmware identity";
-static const FLASH char n_status[] = "status", u_status[] = "status: state and health (also `?`)";
-static const FLASH char n_stats[] = "stats", u_stats[] = "stats: frame timing since the last stats";
-static const FLASH char n_stand[] = "stand", u_stand[] = "stand: move to the default stance";
-static const FLASH char n_sit[] = "sit", u_sit[] = "sit: lower the body to sit";
-static const FLASH char n_relax[] = "relax", u_relax[] = "relax: torque off";
-static const FLASH char n_torque[] = "torque", u_torque[] = "torque on|off";
-static const FLASH char n_gait[] = "gait", u_gait[] = "gait tripod|ripple|wave";
-static const FLASH char n_walk[] = "walk",
-                        u_walk[] = "walk <length_mm> <height_mm> <period_s> [cycles] [heading_deg] [turn_deg]";
-static const FLASH char n_stop[] = "stop", u_stop[] = "stop: finish the step, then stand";
-static const FLASH char n_pose[] = "pose", u_pose[] = "pose <x> <y> <z> <roll> <pitch> <yaw> (mm, deg)";
-static const FLASH char n_ik[] = "ik", u_ik[] = "ik <x> <y> <z>: leg-frame IK (mm), nothing moves";
-static const FLASH char n_fk[] = "fk", u_fk[] = "fk <t1> <t2> <t3>: leg-frame FK (deg), nothing moves";
-static const FLASH char n_servo[] = "servo", u_servo[] = "servo <id> [ticks]: read, or move one servo";
-static const FLASH char n_ping[] = "ping", u_ping[] = "ping <id>";
-static const FLASH char n_scan[] = "scan", u_scan[] = "scan: ping ids 0..253";
-static const FLASH char n_get[] = "get", u_get[] = "get [name]: settings";
-static const FLASH char n_set[] = "set", u_set[] = "set <name> <value>";
-static const FLASH char n_save[] = "save", u_save[] = "save: settings to EEPROM";
-static const FLASH char n_load[] = "load", u_load[] = "load: settings from EEPROM";
-static const FLASH char n_defaults[] = "defaults", u_defaults[] = "defaults: default settings";
-static const FLASH char n_selftest[] = "selftest", u_selftest[] = "selftest wdt: hang, watchdog resets";
-
-static const FLASH command_t commands[] = {
-    {n_help, c_help, 0, 0, u_help},
-    {n_version, c_version, 0, 0, u_version},
-    {n_status, c_status, 0, 0, u_status},
-    {n_stats, c_stats, 0, 0, u_stats},
-    {n_stand, c_stand, 0, 0, u_stand},
-    {n_sit, c_sit, 0, 0, u_sit},
-    {n_relax, c_relax, 0, 0, u_relax},
-    {n_torque, c_torque, 1, 1, u_torque},
-    {n_gait, c_gait, 1, 1, u_gait},
-    {n_walk, c_walk, 3, 6, u_walk},
-    {n_stop, c_stop, 0, 0, u_stop},
-    {n_pose, c_pose, 6, 6, u_pose},
-    {n_ik, c_ik, 3, 3, u_ik},
-    {n_fk, c_fk, 3, 3, u_fk},
-    {n_servo, c_servo, 1, 2, u_servo},
-    {n_ping, c_ping, 1, 1, u_ping},
-    {n_scan, c_scan, 0, 0, u_scan},
-    {n_get, c_get, 0, 1, u_get},
-    {n_set, c_set, 2, 2, u_set},
-    {n_save, c_save, 0, 0, u_save},
-    {n_load, c_load, 0, 0, u_load},
-    {n_defaults, c_defaults, 0, 0, u_defaults},
-    {n_selftest, c_selftest, 1, 1, u_selftest},
-};
-#define NUM_COMMANDS (sizeof commands / sizeof commands[0])
-
+#define CMD_ENTRY(name, fn, lo, hi, args, usage) {fn, lo, hi, args},
+#define CMD_USAGE(name, fn, lo, hi, args, usage) usage "\0"
+static const FLASH command_t commands[] = {COMMANDS(CMD_ENTRY)};
+/* The usage lines, then help's last line. */
+static const FLASH char USAGES[] = COMMANDS(CMD_USAGE) "(details: shared/protocol.md)";
 
 void app_command(char *line)
 {
     char *argv[CMD_MAX_ARGS];
     uint8_t argc = cmd_tokenize(line, argv);
     if (argc == 0) return;
-    for (uint8_t i = 0; i < NUM_COMMANDS; i++) {
-        if (!name_eq(commands[i].name, argv[0])) continue;
-        if (argc > CMD_MAX_ARGS || argc - 1u > commands[i].max_args) {
-            out_error_begin(2);
-            out_fstr(FSTR("too many arguments: "));
-            out_fstr(commands[i].usage);
-            out_end();
+    const FLASH char *usage = USAGES;
+    for (uint8_t i = 0; i < NUM_COMMANDS; i++, usage = fmt_next(usage)) {
+        if (!cmd_word_eq(usage, argv[0])) continue;
+        const FLASH command_t *c = &commands[i];
+        uint8_t n = (uint8_t)(argc - 1u);
+        if (argc > CMD_MAX_ARGS || n > c->max_args) {
+            error_usage(E_TOO_MANY, usage);
             return;
         }
-        if (argc - 1u < commands[i].min_args) {
-            out_error_begin(2);
-            out_fstr(FSTR("missing argument: "));
-            out_fstr(commands[i].usage);
-            out_end();
+        if (n < c->min_args) {
+            error_usage(E_MISSING, usage);
             return;
         }
-        commands[i].fn(argc, argv);
+        int16_t v[CMD_MAX_ARGS] = {0};
+        if (c->args != A_NONE && !parse_args(argv + 1, n, &ARGS[c->args], v)) return;
+        cur_cmd = i;
+        cur_usage = usage;
+        c->fn(argc, argv, v);
         return;
     }
-    out_error_begin(1);
-    out_fstr(FSTR("unknown command: "));
-    out_str(argv[0]);
-    out_fstr(FSTR(" (help lists them)"));
-    out_end();
+    error_word(E_UNKNOWN_CMD, argv[0]);
 }
 
 /* ---- jobs --------------------------------------------------------------------- */
 #define SCAN_IDS_PER_STEP 4u
+
+/* One `  ...` information line: text, then fmt with v[]. */
+static void info(const FLASH char *text, const FLASH char *fmt, const int16_t *v)
+{
+    out_begin();
+    out_fstr(FSTR("  "));
+    out_fstr(text);
+    out_values(fmt, v);
+    out_end();
+}
 
 bool app_job_step(void)
 {
@@ -909,48 +885,38 @@ bool app_job_step(void)
     case JOB_GAIT:
         return job_check();
     case JOB_HELP:
-        if (g_app.job_pos < NUM_COMMANDS) {
-            out_begin();
-            out_fstr(FSTR("  "));
-            out_fstr(commands[g_app.job_pos].usage);
-            out_end();
+        if (g_app.job_pos <= NUM_COMMANDS) {
+            info(fmt_nth(USAGES, g_app.job_pos), FSTR(""), NULL);
             g_app.job_pos++;
             return true;
         }
         break;
     case JOB_GET:
         if (g_app.job_pos < SETTINGS_COUNT) {
-            int32_t v = 0;
-            settings_get_index((int8_t)g_app.job_pos, &v);
-            out_begin();
-            out_fstr(FSTR("  "));
-            out_fstr(settings_name((uint8_t)g_app.job_pos));
-            out_char('=');
-            out_i32(v);
-            out_end();
+            reply_setting(FSTR("  "), g_app.job_pos);
             g_app.job_pos++;
             return true;
         }
         break;
     case JOB_SCAN:
-        if (g_app.job_pos <= 253u) {
+        if (g_app.job_pos <= DXL_MAX_ID) {
             uint8_t found[SCAN_IDS_PER_STEP];
-            uint8_t first = (uint8_t)g_app.job_pos;
-            uint8_t last = (uint8_t)(first + SCAN_IDS_PER_STEP - 1u > 253u ? 253u : first + SCAN_IDS_PER_STEP - 1u);
+            uint8_t first = g_app.job_pos;
+            uint8_t last = (uint8_t)(first + SCAN_IDS_PER_STEP - 1u > DXL_MAX_ID ? DXL_MAX_ID
+                                                                                : first + SCAN_IDS_PER_STEP - 1u);
             uint8_t n = dxl_scan(&g_bus, first, last, found, sizeof found);
             for (uint8_t i = 0; i < n; i++) {
-                out_begin();
-                out_fstr(FSTR("  id="));
-                out_i32(found[i]);
-                out_end();
+                int16_t id = found[i];
+                info(FSTR("id="), FSTR(OUT_V0), &id);
             }
             g_app.job_found = (uint8_t)(g_app.job_found + n);
-            g_app.job_pos = (uint16_t)(last + 1u);
+            g_app.job_pos = (uint8_t)(last + 1u);
             return true;
         }
-        ok_begin();
-        out_kv_i32(FSTR("found"), g_app.job_found);
-        out_end();
+        {
+            int16_t n = g_app.job_found;
+            reply(FSTR("ok found=" OUT_V0), &n);
+        }
         g_app.job = JOB_NONE;
         return false;
     default:

@@ -30,10 +30,55 @@ typedef struct {
     uint32_t last_rx_ms;                /* last byte from the host */
     bool link_fault_sent;
     job_kind_t job;
-    uint16_t job_pos;
+    uint8_t job_pos;                    /* line, id or stage of the job (scan: up to 254) */
     uint8_t job_found;
     uint16_t job_cycles;                /* JOB_WALK: the walk's cycles (0 = endless) */
 } app_ctx_t;
+
+/* Error replies: (name, code of shared/protocol.md, message). All messages
+ * live in one flash list (app_cmds.c); an error is a one-byte index. Some
+ * are the start of a longer message (a number, a word or a usage follows).
+ * BAD_PARAMS .. GAIT_BUSY follow gait_status_t (1..5); posture_status_t
+ * (1..3) uses the first three. */
+#define APP_ERRORS(X)                                                       \
+    X(BAD_PARAMS, 3, "parameters out of range")                             \
+    X(REACH, 5, "target out of reach")                                      \
+    X(LIMITS, 6, "target outside joint limits")                             \
+    X(UNSTABLE, 7, "unstable: negative stability margin")                   \
+    X(GAIT_BUSY, 8, "busy: gait cannot change now")                         \
+    X(UNKNOWN_CMD, 1, "unknown command (see help): ")                       \
+    X(TOO_MANY, 2, "too many arguments: ")                                  \
+    X(MISSING, 2, "missing argument: ")                                     \
+    X(USAGE, 2, "usage: ")                                                  \
+    X(NOT_NUMBER, 2, "not a number: ")                                      \
+    X(NOT_WHOLE, 2, "not a whole number: ")                                 \
+    X(UNKNOWN_SETTING, 2, "unknown setting (see get)")                      \
+    X(OUTSIDE, 3, "")                                                       \
+    X(NOT_SERVO, 3, "no such servo in robot.toml")                          \
+    X(RATE, 3, "frame_hz must be 50, 100 or 200")                           \
+    X(VALUE, 3, "value out of range")                                       \
+    X(TOO_LONG, 4, "line over 63 characters")                               \
+    X(PRESENT, 6, "present position outside joint limits")                  \
+    X(SERVO_LIMITS, 6, "outside joint limits ")                             \
+    X(BUSY, 8, "busy: moving or walking (send stop)")                       \
+    X(BUSY_WAIT, 8, "busy: wait for the move or stop to end")               \
+    X(NOT_STANCE, 8, "not in the stance: send stand first")                 \
+    X(NOT_RELAXED, 8, "busy: relax first")                                  \
+    X(SILENT, 9, "servo ")                                                  \
+    X(SERVO_ERROR, 10, "servo ")                                            \
+    X(BUS, 11, "bus error with servo ")                                     \
+    X(HELD, 12, "")                                                         \
+    X(VBAT, 13, "supply voltage low: ")                                     \
+    X(EEPROM, 14, "settings: EEPROM checksum bad, defaults in use")
+
+#define APP_ERR_ENUM(name, code, text) E_##name,
+typedef enum { APP_ERRORS(APP_ERR_ENUM) E_COUNT } app_error_t;
+#undef APP_ERR_ENUM
+
+/* `error <code>: <message>` as a whole line; app_error_begin leaves the
+ * line open for more (end it with out_end). */
+void app_error(app_error_t e);
+void app_error_begin(app_error_t e);
 
 extern app_ctx_t g_app;
 extern dxl_t g_bus;

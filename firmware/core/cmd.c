@@ -63,36 +63,42 @@ uint8_t cmd_tokenize(char *line, char *argv[CMD_MAX_ARGS])
 
 #define PARSE_LIMIT 2000000000L
 
+/* *v = *v * 10 + digit; false (unchanged) when that could pass PARSE_LIMIT. */
+static bool push_digit(int32_t *v, uint8_t digit)
+{
+    if (*v > (PARSE_LIMIT - 9) / 10) return false;
+    *v = *v * 10 + digit;
+    return true;
+}
+
 bool cmd_parse_fixed(const char *s, uint8_t decimals, int32_t *out)
 {
-    bool neg = false;
-    if (*s == '+' || *s == '-') neg = *s++ == '-';
+    bool neg = *s == '-';
+    if (neg || *s == '+') s++;
     int32_t v = 0;
-    uint8_t digits = 0, frac = 0;
-    bool point = false, round_up = false, extra = false;
-    for (; *s; s++) {
-        if (*s == '.') {
-            if (point) return false;
-            point = true;
+    int8_t frac = -1; /* digits taken after the point; -1 before the point */
+    bool digits = false, round_up = false;
+    for (char c; (c = *s) != '\0'; s++) {
+        if (c == '.') {
+            if (frac >= 0) return false;
+            frac = 0;
             continue;
         }
-        if (*s < '0' || *s > '9') return false;
-        digits++;
-        if (point && frac == decimals) {
-            /* First dropped digit decides the rounding; later ones do not. */
-            if (!extra) round_up = *s >= '5';
-            extra = true;
+        if (c < '0' || c > '9') return false;
+        digits = true;
+        if (frac >= (int8_t)decimals) {
+            /* The first dropped digit decides the rounding; later ones do not. */
+            if (frac == (int8_t)decimals) round_up = c >= '5';
+            frac = (int8_t)(decimals + 1);
             continue;
         }
-        if (v > (PARSE_LIMIT - 9) / 10) return false;
-        v = v * 10 + (*s - '0');
-        if (point) frac++;
+        if (!push_digit(&v, (uint8_t)(c - '0'))) return false;
+        if (frac >= 0) frac++;
     }
-    if (digits == 0) return false;
-    for (; frac < decimals; frac++) {
-        if (v > PARSE_LIMIT / 10) return false;
-        v *= 10;
-    }
+    if (!digits) return false;
+    if (frac < 0) frac = 0;
+    for (; frac < (int8_t)decimals; frac++)
+        if (!push_digit(&v, 0)) return false;
     if (round_up) v++;
     *out = neg ? -v : v;
     return true;
@@ -102,6 +108,13 @@ bool cmd_parse_int(const char *s, int32_t *out)
 {
     if (strchr(s, '.')) return false;
     return cmd_parse_fixed(s, 0, out);
+}
+
+bool cmd_word_eq(const FLASH char *w, const char *s)
+{
+    for (; *s; w++, s++)
+        if (*w != *s) return false;
+    return *w == '\0' || *w == ' ';
 }
 
 /* ---- output lines ---- */
@@ -126,12 +139,7 @@ void out_fstr(const FLASH char *s)
     for (char c; (c = *s) != '\0'; s++) out_char(c);
 }
 
-void out_i32(int32_t v)
-{
-    char t[12];
-    fmt_i32(t, v);
-    out_str(t);
-}
+void out_i32(int32_t v) { out_fixed(v, 0); }
 
 void out_fixed(int32_t v, uint8_t decimals)
 {
@@ -140,24 +148,30 @@ void out_fixed(int32_t v, uint8_t decimals)
     out_str(t);
 }
 
-void out_key(const FLASH char *key)
+/* v: int16_t values (wide false) or int32_t ones. */
+static void values(const FLASH char *fmt, const void *v, bool wide)
 {
-    out_char(' ');
-    out_fstr(key);
-    out_char('=');
+    const uint8_t *p = (const uint8_t *)v;
+    for (char c; (c = *fmt) != '\0'; fmt++) {
+        if (c >= ' ') {
+            out_char(c);
+            continue;
+        }
+        int32_t x;
+        if (wide) {
+            memcpy(&x, p, sizeof x);
+        } else {
+            int16_t h;
+            memcpy(&h, p, sizeof h);
+            x = h;
+        }
+        p += wide ? sizeof(int32_t) : sizeof(int16_t);
+        out_fixed(x, (uint8_t)(c - 1));
+    }
 }
 
-void out_kv_i32(const FLASH char *key, int32_t v)
-{
-    out_key(key);
-    out_i32(v);
-}
-
-void out_kv_fixed(const FLASH char *key, int32_t v, uint8_t decimals)
-{
-    out_key(key);
-    out_fixed(v, decimals);
-}
+void out_values(const FLASH char *fmt, const int16_t *v) { values(fmt, v, false); }
+void out_values32(const FLASH char *fmt, const int32_t *v) { values(fmt, v, true); }
 
 static bool out_flush(uint16_t need_free)
 {
@@ -187,11 +201,4 @@ void out_error_begin(uint8_t code)
     out_fstr(FSTR("error "));
     out_i32(code);
     out_fstr(FSTR(": "));
-}
-
-void out_error(uint8_t code, const FLASH char *msg)
-{
-    out_error_begin(code);
-    out_fstr(msg);
-    out_end();
 }

@@ -48,6 +48,9 @@ uint8_t cmd_tokenize(char *line, char *argv[CMD_MAX_ARGS]);
 bool cmd_parse_fixed(const char *s, uint8_t decimals, int32_t *out);
 /* Whole number only (no fraction). */
 bool cmd_parse_int(const char *s, int32_t *out);
+/* true when s is the flash word w, which ends at NUL or at a space (so a
+ * usage line "walk <length_mm> ..." matches "walk"). */
+bool cmd_word_eq(const FLASH char *w, const char *s);
 
 /* ---- output lines ---- */
 void out_begin(void);
@@ -56,10 +59,14 @@ void out_fstr(const FLASH char *s);
 void out_char(char c);
 void out_i32(int32_t v);
 void out_fixed(int32_t v, uint8_t decimals);
-/* " key=" then the value. */
-void out_key(const FLASH char *key);
-void out_kv_i32(const FLASH char *key, int32_t v);
-void out_kv_fixed(const FLASH char *key, int32_t v, uint8_t decimals);
+/* Copies fmt; each OUT_V0 / OUT_V1 / OUT_V2 in it prints the next of v[]
+ * with 0, 1 or 2 decimals: out_values(FSTR(" x=" OUT_V1), v). The int16_t
+ * form is for values that fit (cheaper to store on the AVR). */
+#define OUT_V0 "\1"
+#define OUT_V1 "\2"
+#define OUT_V2 "\3"
+void out_values(const FLASH char *fmt, const int16_t *v);
+void out_values32(const FLASH char *fmt, const int32_t *v);
 /* Ends a final or information line: queued whole (the caller checked room
  * with out_room()). Returns false if it did not fit (never on the AVR path,
  * where commands start only with CMD_REPLY_RESERVE free). */
@@ -69,9 +76,8 @@ bool out_end(void);
 bool out_end_event(void);
 uint16_t out_room(void);
 uint32_t out_events_dropped(void);
-/* `error <code>: <message>` as one final line. */
-void out_error(uint8_t code, const FLASH char *msg);
-/* Starts `error <code>: ` for a message built with out_*; end with out_end. */
+/* Starts `error <code>: ` for a message built with out_*; end with out_end
+ * (the messages are app_error's, app_internal.h). */
 void out_error_begin(uint8_t code);
 
 #endif

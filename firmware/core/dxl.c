@@ -6,6 +6,7 @@
 
 #include <stddef.h>
 
+#include "fmt.h"
 #include "hal.h"
 #include "robot_config.h"
 
@@ -28,52 +29,31 @@ void dxl_init(dxl_t *d)
     dxl_parser_reset(&d->rx);
 }
 
+static const FLASH char RESULT_NAMES[] =
+    "ok\0timeout\0checksum\0wrong id\0bad length\0echo\0servo error\0bad argument\0unknown";
+static const FLASH char ERROR_BIT_NAMES[] =
+    "voltage\0angle limit\0overheat\0range\0checksum\0overload\0instruction\0bit7";
+
 const FLASH char *dxl_result_name(dxl_result_t r)
 {
-    switch (r) {
-    case DXL_OK: return FSTR("ok");
-    case DXL_TIMEOUT: return FSTR("timeout");
-    case DXL_CHECKSUM: return FSTR("checksum");
-    case DXL_WRONG_ID: return FSTR("wrong id");
-    case DXL_BAD_LENGTH: return FSTR("bad length");
-    case DXL_ECHO: return FSTR("echo");
-    case DXL_SERVO_ERROR: return FSTR("servo error");
-    case DXL_BAD_ARG: return FSTR("bad argument");
-    default: return FSTR("unknown");
-    }
+    return fmt_nth(RESULT_NAMES, (uint8_t)(r < DXL_RESULT_COUNT ? r : DXL_RESULT_COUNT));
 }
 
-const FLASH char *dxl_error_bit_name(uint8_t bit)
-{
-    switch (bit) {
-    case 0: return FSTR("voltage");
-    case 1: return FSTR("angle limit");
-    case 2: return FSTR("overheat");
-    case 3: return FSTR("range");
-    case 4: return FSTR("checksum");
-    case 5: return FSTR("overload");
-    case 6: return FSTR("instruction");
-    default: return NULL;
-    }
-}
+const FLASH char *dxl_error_label(uint8_t bit) { return fmt_nth(ERROR_BIT_NAMES, bit < 7u ? bit : 7u); }
+
+const FLASH char *dxl_error_bit_name(uint8_t bit) { return bit < 7u ? dxl_error_label(bit) : NULL; }
 
 uint8_t dxl_format_error(char *out, uint8_t cap, uint8_t error_bits)
 {
     if (out == NULL || cap == 0) return 0;
     uint8_t n = 0;
-    bool any = false;
     for (uint8_t bit = 0; bit < 8u; bit++) {
         if (!(error_bits & (1u << bit))) continue;
-        const FLASH char *s = dxl_error_bit_name(bit);
-        if (s == NULL) s = FSTR("bit7");
-        if (any && n + 1u < cap) out[n++] = ',';
-        while (*s && n + 1u < cap) out[n++] = *s++;
-        any = true;
+        if (n && n + 1u < cap) out[n++] = ',';
+        for (const FLASH char *s = dxl_error_label(bit); *s && n + 1u < cap; s++) out[n++] = *s;
     }
-    if (!any) {
-        const FLASH char *s = FSTR("none");
-        while (*s && n + 1u < cap) out[n++] = *s++;
-    }
+    if (!error_bits)
+        for (const FLASH char *s = FSTR("none"); *s && n + 1u < cap; s++) out[n++] = *s;
     out[n] = '\0';
     return n;
 }
@@ -116,7 +96,7 @@ static dxl_result_t judge(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out)
  * a copy of our packet found among the bytes already waiting when the
  * transmission ends is the echo; one that comes later is a real status
  * (a PING status with the voltage bit is byte-identical to the PING). */
-static dxl_result_t attempt(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out, uint16_t timeout_us)
+static dxl_result_t attempt(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out)
 {
     wait_tx_idle();
     hal_bus_flush_rx();
@@ -124,8 +104,9 @@ static dxl_result_t attempt(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out
     hal_bus_send(d->tx, d->tx_len);
     uint32_t t0 = hal_micros();
     /* Our bytes, the servo's delay, then its bytes. */
-    uint32_t limit_us = (uint32_t)d->tx_len * DXL_BYTE_US + timeout_us +
-                        (uint32_t)(DXL_OVERHEAD_BYTES + expect_n) * DXL_BYTE_US;
+    /* 16-bit product: at most (100 + 6 + 50) * 10 us. */
+    uint32_t limit_us =
+        (uint32_t)d->timeout_us + (uint16_t)((d->tx_len + DXL_OVERHEAD_BYTES + expect_n) * DXL_BYTE_US);
     while (!hal_bus_tx_done() && (uint32_t)(hal_micros() - t0) <= limit_us) {
     }
     bool echo_window = true;
@@ -163,22 +144,25 @@ static dxl_result_t attempt(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out
     return echo ? DXL_ECHO : DXL_TIMEOUT;
 }
 
-static dxl_result_t finish(dxl_t *d, dxl_result_t r, uint8_t attempts)
+/* Out of line: called from every exit of every call. */
+static __attribute__((noinline)) dxl_result_t finish(dxl_t *d, dxl_result_t r, uint8_t attempts)
 {
     d->last_attempts = attempts;
     d->count[r]++;
     return r;
 }
 
-static dxl_result_t transact(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out, uint8_t retries,
-                             uint16_t timeout_us)
+/* Sends d->tx (0 bytes: refused) to id, waits d->timeout_us for its status,
+ * and tries again up to `retries` times. */
+static dxl_result_t transact(dxl_t *d, uint8_t id, uint8_t expect_n, uint8_t *out, uint8_t retries)
 {
+    if (!d->tx_len) return finish(d, DXL_BAD_ARG, 0);
     dxl_result_t r = DXL_TIMEOUT;
     uint8_t a = 0;
     d->last_echo = false;
     d->last_error = 0;
     do {
-        r = attempt(d, id, expect_n, out, timeout_us);
+        r = attempt(d, id, expect_n, out);
         a++;
     } while (r != DXL_OK && r != DXL_SERVO_ERROR && a <= retries);
     return finish(d, r, a);
@@ -199,7 +183,7 @@ dxl_result_t dxl_ping(dxl_t *d, uint8_t id)
     if (!valid_id(id)) return finish(d, DXL_BAD_ARG, 0);
     wait_tx_idle();
     d->tx_len = dxl_build_ping(d->tx, sizeof d->tx, id);
-    return transact(d, id, 0, NULL, d->retries, d->timeout_us);
+    return transact(d, id, 0, NULL, d->retries);
 }
 
 dxl_result_t dxl_read(dxl_t *d, uint8_t id, uint8_t addr, uint8_t n, uint8_t *out)
@@ -207,8 +191,7 @@ dxl_result_t dxl_read(dxl_t *d, uint8_t id, uint8_t addr, uint8_t n, uint8_t *ou
     if (!valid_id(id) || out == NULL || n > DXL_PARSER_PARAMS_MAX) return finish(d, DXL_BAD_ARG, 0);
     wait_tx_idle();
     d->tx_len = dxl_build_read(d->tx, sizeof d->tx, id, addr, n);
-    if (!d->tx_len) return finish(d, DXL_BAD_ARG, 0);
-    return transact(d, id, n, out, d->retries, d->timeout_us);
+    return transact(d, id, n, out, d->retries);
 }
 
 dxl_result_t dxl_read_u8(dxl_t *d, uint8_t id, uint8_t addr, uint8_t *value)
@@ -224,8 +207,10 @@ dxl_result_t dxl_read_u16(dxl_t *d, uint8_t id, uint8_t addr, uint16_t *value)
     return r;
 }
 
-/* WRITE-like instructions: await a status only when the servo sends one. */
-static dxl_result_t write_like(dxl_t *d, uint8_t id, bool reg, uint8_t addr, const uint8_t *data, uint8_t n)
+/* WRITE-like instructions: await a status only when the servo sends one.
+ * Out of line: dxl_write and dxl_torque_all would each carry a copy. */
+static __attribute__((noinline)) dxl_result_t write_like(dxl_t *d, uint8_t id, bool reg, uint8_t addr,
+                                                         const uint8_t *data, uint8_t n)
 {
     if (id > DXL_BROADCAST_ID || n > DXL_PARSER_PARAMS_MAX - 1u) return finish(d, DXL_BAD_ARG, 0);
     wait_tx_idle();
@@ -233,7 +218,7 @@ static dxl_result_t write_like(dxl_t *d, uint8_t id, bool reg, uint8_t addr, con
                     : dxl_build_write(d->tx, sizeof d->tx, id, addr, data, n);
     if (!d->tx_len) return finish(d, DXL_BAD_ARG, 0);
     if (id == DXL_BROADCAST_ID || d->status_return_level < 2u) return send_only(d);
-    return transact(d, id, 0, NULL, d->retries, d->timeout_us);
+    return transact(d, id, 0, NULL, d->retries);
 }
 
 dxl_result_t dxl_write(dxl_t *d, uint8_t id, uint8_t addr, const uint8_t *data, uint8_t n)
@@ -265,7 +250,7 @@ static dxl_result_t no_param(dxl_t *d, uint8_t id, uint8_t inst)
     wait_tx_idle();
     d->tx_len = dxl_build(d->tx, sizeof d->tx, id, inst, NULL, 0);
     if (id == DXL_BROADCAST_ID || d->status_return_level < 2u) return send_only(d);
-    return transact(d, id, 0, NULL, 0, d->timeout_us);
+    return transact(d, id, 0, NULL, 0);
 }
 
 dxl_result_t dxl_action(dxl_t *d, uint8_t id) { return no_param(d, id, DXL_INST_ACTION); }
@@ -301,7 +286,7 @@ uint8_t dxl_scan(dxl_t *d, uint8_t first, uint8_t last, uint8_t *found, uint8_t 
     for (uint16_t id = first; id <= last; id++) {
         wait_tx_idle();
         d->tx_len = dxl_build_ping(d->tx, sizeof d->tx, (uint8_t)id);
-        dxl_result_t r = transact(d, (uint8_t)id, 0, NULL, 0, d->timeout_us);
+        dxl_result_t r = transact(d, (uint8_t)id, 0, NULL, 0);
         if (r == DXL_OK || r == DXL_SERVO_ERROR) {
             if (found && n < cap) found[n] = (uint8_t)id;
             n++;
@@ -327,6 +312,14 @@ dxl_result_t dxl_health(dxl_t *d, uint8_t id, dxl_health_t *h)
     return r;
 }
 
+/* One byte written, its status awaited whatever the status return level. */
+static dxl_result_t startup_write(dxl_t *d, uint8_t id, uint8_t addr, uint8_t value, uint8_t retries)
+{
+    wait_tx_idle();
+    d->tx_len = dxl_build_write(d->tx, sizeof d->tx, id, addr, &value, 1);
+    return transact(d, id, 0, NULL, retries);
+}
+
 /* Start-up step on one servo; the result of the first step that failed. */
 static dxl_result_t startup_one(dxl_t *d, uint8_t id, dxl_startup_t *rep, bool *missing)
 {
@@ -334,17 +327,12 @@ static dxl_result_t startup_one(dxl_t *d, uint8_t id, dxl_startup_t *rep, bool *
     *missing = (r != DXL_OK && r != DXL_SERVO_ERROR);
     if (*missing) return r;
     /* Return delay 0: the status of this write still comes after the old delay. */
-    wait_tx_idle();
-    uint8_t zero = 0;
-    d->tx_len = dxl_build_write(d->tx, sizeof d->tx, id, DXL_ADDR_RETURN_DELAY, &zero, 1);
-    r = transact(d, id, 0, NULL, d->retries, d->timeout_us);
+    r = startup_write(d, id, DXL_ADDR_RETURN_DELAY, 0, d->retries);
     if (r != DXL_OK) return r;
     /* The servo may or may not answer this write depending on the level it
      * switches to; either is fine, so wait out the timeout and let it be. */
     uint8_t level = d->status_return_level;
-    wait_tx_idle();
-    d->tx_len = dxl_build_write(d->tx, sizeof d->tx, id, DXL_ADDR_STATUS_RETURN, &level, 1);
-    r = transact(d, id, 0, NULL, 0, d->timeout_us);
+    r = startup_write(d, id, DXL_ADDR_STATUS_RETURN, level, 0);
     if (r != DXL_OK && !(r == DXL_TIMEOUT && level < 2u)) return r;
     if (level == 0) return DXL_OK; /* only PING answers: nothing to read */
     uint8_t vt[2];

@@ -82,6 +82,8 @@ const FLASH char *dxl_result_name(dxl_result_t r);
 /* Name of one error bit (0..6): "voltage", "angle limit", "overheat", "range",
  * "checksum", "overload", "instruction"; NULL for bit 7 or more. In flash. */
 const FLASH char *dxl_error_bit_name(uint8_t bit);
+/* The same, and "bit7" for bit 7 (never NULL). */
+const FLASH char *dxl_error_label(uint8_t bit);
 /* Writes the set bits' names joined by ',' into out (cap bytes, NUL
  * terminated, truncated to fit); "none" when no bit is set. Returns length. */
 uint8_t dxl_format_error(char *out, uint8_t cap, uint8_t error_bits);

@@ -3,12 +3,12 @@
  * Only shifts, adds and 16x16 multiplies: the AVR has no divider and no
  * barrel shifter, so the one division (atan2's ratio) is a 16-step loop.
  */
-/* Hot path: the tree builds with -Os, under which avr-gcc turns every
- * constant shift into a bit-by-bit loop; -O2 emits byte moves instead. */
-#if defined(__AVR__)
-#pragma GCC optimize("O2")
-#endif
+/* The file builds with the tree's -Os: on the AVR what the kinematics call
+ * per frame (sin, sincos, rsqrt, angle lookups) is assembly. */
 #include "fixmath.h"
+
+#include <stddef.h>
+#include <stdint.h>
 
 /* sin over a quarter turn in 128 steps: round(32768 * sin(i * pi / 256)),
  * i = 0..128 (entry 128 is 1.0 = 32768, hence uint16). */
@@ -94,7 +94,7 @@ static int16_t sat_q15(int32_t v) {
   return (int16_t)(v > 32767 ? 32767 : (v < -32767 ? -32767 : v));
 }
 
-int16_t fix_sin_q15(int16_t angle_bam) {
+int16_t fix_sin_q15_c(int16_t angle_bam) {
   uint16_t u = (uint16_t)angle_bam;
   uint16_t idx = u & 0x3FFFu;
   uint8_t quadrant = (uint8_t)(u >> 14);
@@ -113,7 +113,7 @@ static int16_t signed_q15(uint16_t m, uint8_t neg) {
   return neg ? (int16_t)-(int16_t)m : (int16_t)m;
 }
 
-void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
+void fix_sincos_q15_c(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
   /* One quadrant reduction for both: the same bits as fix_sin_q15 and
    * fix_cos_q15 (cos a = sin(a + 90 deg) moves one quadrant on). */
   uint16_t u = (uint16_t)angle_bam;
@@ -128,6 +128,64 @@ void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
   *sin_q15 = signed_q15(sv, (uint8_t)(quadrant & 2u));
   *cos_q15 = signed_q15(cv, (uint8_t)((quadrant ^ (quadrant >> 1)) & 1u));
 }
+
+#if FIX_AVR_ASM
+/* sin_quadrant on fixed registers: the index in iL:iH (both clobbered), the
+ * value out in oL:oH; r21, r23:r22 and Z are scratch, r1 must be 0. The
+ * step (< 404) times the 7-bit fraction fits 16 bits; the row after the
+ * last is read at 90 deg and multiplied by a zero fraction. */
+#define FIX_SINQ_ASM(iL, iH, oL, oH)                                                          \
+  "mov r21, " iL "\n\tlsl r21\n\tmov r21, " iH "\n\trol r21\n\t"                             \
+  "ldi r30, lo8(%[tab])\n\tldi r31, hi8(%[tab])\n\t"                                         \
+  "add r30, r21\n\tadc r31, __zero_reg__\n\tadd r30, r21\n\tadc r31, __zero_reg__\n\t"          \
+  "lpm " oL ", Z+\n\tlpm " oH ", Z+\n\tlpm r21, Z+\n\tlpm " iH ", Z\n\t"                        \
+  "sub r21, " oL "\n\tsbc " iH ", " oH "\n\tandi " iL ", 0x7F\n\t"                              \
+  "mul r21, " iL "\n\tmovw r22, r0\n\tmul " iH ", " iL "\n\tadd r23, r0\n\tclr __zero_reg__\n\t" \
+  "subi r22, 0xC0\n\tsbci r23, 0xFF\n\tlsl r22\n\trol r23\n\tclr r21\n\trol r21\n\t"          \
+  "add " oL ", r23\n\tadc " oH ", r21\n\t"
+/* +/-m (sign: bit 7 of S) for m <= 32768, 32768 saturated to 32767. */
+#define FIX_SIGNQ_ASM(oL, oH, S, L)                                                           \
+  "sbrs " oH ", 7\n\trjmp " L "f\n\tldi " oL ", 0xFF\n\tldi " oH ", 0x7F\n" L ":\t"                \
+  "sbrs " S ", 7\n\trjmp " L "f\n\tneg " oH "\n\tneg " oL "\n\tsbc " oH ", __zero_reg__\n" L ":\t"
+
+/* fix_sin_q15_c in assembly. */
+int16_t fix_sin_q15(int16_t angle_bam) {
+  register int16_t a __asm__("r24") = angle_bam;
+  register int16_t v __asm__("r26");
+  __asm__("mov r20, r25\n\tandi r25, 0x3F\n\t"
+          "sbrs r20, 6\n\trjmp 1f\n\tldi r18, 0\n\tldi r19, 0x40\n\tsub r18, r24\n\tsbc r19, r25\n\t"
+          "movw r24, r18\n"
+          "1:\t" FIX_SINQ_ASM("r24", "r25", "r26", "r27") FIX_SIGNQ_ASM("r26", "r27", "r20", "2")
+          : "+d"(a), "=d"(v)
+          : [tab] "i"(k_sin_q15)
+          : "r0", "r18", "r19", "r20", "r21", "r22", "r23", "r30", "r31");
+  return v;
+}
+
+/* fix_sincos_q15_c in assembly: both quadrant values, swapped in the odd
+ * quadrants, then signs (cos: the xor of the two quadrant bits). */
+void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
+  register int16_t a __asm__("r24") = angle_bam;
+  register int16_t sv __asm__("r26");
+  register int16_t cv __asm__("r18");
+  __asm__("movw r18, r24\n\tandi r19, 0x3F\n\tmov r20, r25\n\t"
+          "ldi r24, 0\n\tldi r25, 0x40\n\tsub r24, r18\n\tsbc r25, r19\n\t"
+          FIX_SINQ_ASM("r18", "r19", "r26", "r27") FIX_SINQ_ASM("r24", "r25", "r18", "r19")
+          "sbrs r20, 6\n\trjmp 1f\n\tmovw r24, r26\n\tmovw r26, r18\n\tmovw r18, r24\n"
+          "1:\tmov r21, r20\n\tlsl r21\n\teor r21, r20\n\t"
+          FIX_SIGNQ_ASM("r26", "r27", "r20", "2") FIX_SIGNQ_ASM("r18", "r19", "r21", "3")
+          : "+d"(a), "=d"(sv), "=d"(cv)
+          : [tab] "i"(k_sin_q15)
+          : "r0", "r20", "r21", "r22", "r23", "r30", "r31");
+  *sin_q15 = sv;
+  *cos_q15 = cv;
+}
+#else
+int16_t fix_sin_q15(int16_t angle_bam) { return fix_sin_q15_c(angle_bam); }
+void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
+  fix_sincos_q15_c(angle_bam, sin_q15, cos_q15);
+}
+#endif
 
 /* floor(num * 65536 / den) for 0 <= num <= den, 0 < den < 65536: restoring
  * division on 16-bit words, the carry out of the shift kept by hand. */
@@ -192,6 +250,10 @@ static uint32_t sqrt_steps(uint32_t v, uint8_t steps) {
   return root;
 }
 
+/* Called by the gait's checks in loops: -O2 keeps its 32-bit shifts byte moves. */
+#if defined(__AVR__)
+__attribute__((optimize("O2")))
+#endif
 uint16_t fix_sqrt_u32(uint32_t v) {
   uint32_t res = 0, bit = 1ul << 30;
   while (bit > v) bit >>= 2;
@@ -224,7 +286,7 @@ uint32_t fix_sqrt_frac_u32(uint32_t v, uint8_t frac_bits) {
   return sqrt_steps(v, steps);
 }
 
-void fix_rsqrt(uint32_t v, fix_rsqrt_t *r) {
+void fix_rsqrt_c(uint32_t v, fix_rsqrt_t *r) {
   int8_t k = 0;
   if (v == 0) v = 1;
   /* v = vn * 4^k with vn in [2^30, 2^32), in byte, nibble and bit-pair steps. */
@@ -245,6 +307,49 @@ void fix_rsqrt(uint32_t v, fix_rsqrt_t *r) {
   r->k = k;
 }
 
+#if FIX_AVR_ASM
+/* fix_rsqrt_c in assembly on the argument registers (v in r25..r22, k in
+ * r18, g in r21:r20): the same normalisation steps, rounding and
+ * interpolation (the table step is below 256, so one 8 x 8 MUL). */
+void fix_rsqrt(uint32_t v, fix_rsqrt_t *r) {
+  register uint32_t rv __asm__("r22") = v;
+  register fix_rsqrt_t *rp __asm__("r26") = r;
+  _Static_assert(offsetof(fix_rsqrt_t, u16) == 0 && offsetof(fix_rsqrt_t, g_q14) == 2 &&
+                 offsetof(fix_rsqrt_t, k) == 4, "fix_rsqrt_t layout");
+  __asm__ volatile(
+      "clr r18\n\t"
+      "cp r22, __zero_reg__\n\tcpc r23, __zero_reg__\n\tcpc r24, __zero_reg__\n\tcpc r25, __zero_reg__\n\t"
+      "brne 1f\n\tinc r22\n"
+      "1:\tcp r24, __zero_reg__\n\tcpc r25, __zero_reg__\n\tbrne 2f\n\t"
+      "movw r24, r22\n\tclr r22\n\tclr r23\n\tsubi r18, 8\n"
+      "2:\ttst r25\n\tbrne 3f\n\tmov r25, r24\n\tmov r24, r23\n\tmov r23, r22\n\tclr r22\n\tsubi r18, 4\n"
+      "3:\tcpi r25, 0x10\n\tbrsh 4f\n\t"
+      "lsl r22\n\trol r23\n\trol r24\n\trol r25\n\tlsl r22\n\trol r23\n\trol r24\n\trol r25\n\t"
+      "lsl r22\n\trol r23\n\trol r24\n\trol r25\n\tlsl r22\n\trol r23\n\trol r24\n\trol r25\n\t"
+      "subi r18, 2\n"
+      "4:\tcpi r25, 0x40\n\tbrsh 5f\n\t"
+      "lsl r22\n\trol r23\n\trol r24\n\trol r25\n\tlsl r22\n\trol r23\n\trol r24\n\trol r25\n\t"
+      "subi r18, 1\n"
+      /* u = v >> 16, rounded up when bit 15 is set (unless 0xFFFF) */
+      "5:\tsbrs r23, 7\n\trjmp 6f\n\tcpi r24, 0xFF\n\tldi r19, 0xFF\n\tcpc r25, r19\n\tbreq 6f\n\t"
+      "subi r24, 0xFF\n\tsbci r25, 0xFF\n"
+      /* Z = &table[(u >> 8) - 64]; g = g0 - ((g0 - g1) * frac + 128 >> 8) */
+      "6:\tst X+, r24\n\tst X+, r25\n\t"
+      "ldi r30, lo8(%[tab])\n\tldi r31, hi8(%[tab])\n\tmov r19, r25\n\tsubi r19, 64\n\t"
+      "add r30, r19\n\tadc r31, __zero_reg__\n\tadd r30, r19\n\tadc r31, __zero_reg__\n\t"
+      "lpm r20, Z+\n\tlpm r21, Z+\n\tlpm r19, Z\n\tmov r22, r20\n\tsub r22, r19\n\t"
+      "mul r22, r24\n\tlsl r0\n\tsbc r20, r1\n\tclr __zero_reg__\n\tsbc r21, __zero_reg__\n\t"
+      /* saturate 32768 to 32767 */
+      "sbrs r21, 7\n\trjmp 7f\n\tldi r20, 0xFF\n\tldi r21, 0x7F\n"
+      "7:\tst X+, r20\n\tst X+, r21\n\tst X, r18"
+      : "+r"(rv), "+r"(rp)
+      : [tab] "i"(k_rsqrt_q14)
+      : "r0", "r18", "r19", "r20", "r21", "r30", "r31", "memory");
+}
+#else
+void fix_rsqrt(uint32_t v, fix_rsqrt_t *r) { fix_rsqrt_c(v, r); }
+#endif
+
 /* asin of u in Q15, 0 <= u (clamped to 0.75), in half bam. 16-bit only. */
 static uint16_t asin_hbam(uint16_t u) {
   if (u > 24576u) u = 24576u;
@@ -256,7 +361,7 @@ static uint16_t asin_hbam(uint16_t u) {
   return (uint16_t)(a + (uint16_t)(((uint16_t)(k_asin_hbam[i + 1] - a) * frac + 128u) >> 8));
 }
 
-int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) {
+int16_t fix_angle_oct_bam_c(uint16_t small_q15, uint8_t octant) {
   /* asin of the smaller component: well conditioned (below 45 deg). */
   uint16_t a = asin_hbam(small_q15);
   if (octant & FIX_OCT_SWAP) a = (uint16_t)(32768u - a);
@@ -265,6 +370,75 @@ int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) {
   if (octant & FIX_OCT_YNEG) a = (uint16_t)-a;
   return (int16_t)a;
 }
+
+int16_t fix_angle_scaled_bam_c(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14) {
+  uint16_t ay = (uint16_t)y, ax = (uint16_t)x;
+  uint8_t oct = 0;
+  if (y < 0) { ay = (uint16_t)-ay; oct |= FIX_OCT_YNEG; }
+  if (x < 0) { ax = (uint16_t)-ax; oct |= FIX_OCT_XNEG; }
+  if (ay > ax) { ay = ax; oct |= FIX_OCT_SWAP; }
+  return fix_angle_oct_bam_c((uint16_t)(fix_umul16((uint16_t)(ay * pw), g_q14) >> 14), oct);
+}
+
+#if FIX_AVR_ASM
+/* fix_angle_oct_bam_c on fixed registers: the smaller component in
+ * r25:r24 (clobbered), the octant in r26, the angle out in r23:r22; Z is
+ * loaded with k_asin_hbam, r18 is scratch. The row after the last is read
+ * (and multiplied by a zero fraction) instead of branching around it. */
+#define FIX_OCT_ASM                                                                              \
+  "cpi r24, 1\n\tldi r18, 0x60\n\tcpc r25, r18\n\tbrlo 1f\n\tldi r24, 0\n\tldi r25, 0x60\n"        \
+  "1:\tldi r30, lo8(%[tab])\n\tldi r31, hi8(%[tab])\n\t"                                        \
+  "add r30, r25\n\tadc r31, __zero_reg__\n\tadd r30, r25\n\tadc r31, __zero_reg__\n\t"             \
+  "lpm r22, Z+\n\tlpm r23, Z+\n\tlpm r18, Z\n\tsub r18, r22\n\t"                                \
+  "mul r18, r24\n\tlsl r0\n\tadc r22, r1\n\tclr __zero_reg__\n\tadc r23, __zero_reg__\n\t"         \
+  /* octant fold; a = 32768 - a is a negation plus 0x80 in the high byte */                    \
+  "sbrs r26, 0\n\trjmp 2f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tsubi r23, 0x80\n"       \
+  "2:\tsubi r22, 0xFF\n\tsbci r23, 0xFF\n\tlsr r23\n\tror r22\n\t"                               \
+  "sbrs r26, 1\n\trjmp 3f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tsubi r23, 0x80\n"       \
+  "3:\tsbrs r26, 2\n\trjmp 4f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n"                  \
+  "4:"
+
+int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) {
+  register uint16_t u __asm__("r24") = small_q15;
+  register uint16_t a __asm__("r22");
+  register uint8_t o __asm__("r26") = octant;
+  __asm__(FIX_OCT_ASM
+          : "+r"(u), "=&r"(a), "+r"(o)
+          : [tab] "i"(k_asin_hbam)
+          : "r0", "r18", "r30", "r31");
+  return (int16_t)a;
+}
+
+/* fix_angle_scaled_bam_c in assembly, on the argument registers: octant
+ * (r26), smaller component (r25:r24), its 16-bit product with pw (r31:r30),
+ * bits 14..29 of the product with g (the top word after two left shifts of
+ * bytes 1..3: byte 0 never carries), then the lookup. */
+int16_t fix_angle_scaled_bam(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14) {
+  register int16_t ry __asm__("r24") = y;
+  register int16_t rx __asm__("r22") = x;
+  register uint16_t rpw __asm__("r20") = pw;
+  register uint16_t rg __asm__("r18") = g_q14;
+  __asm__("clr r26\n\t"
+          "sbrs r25, 7\n\trjmp 1f\n\tneg r25\n\tneg r24\n\tsbc r25, __zero_reg__\n\tori r26, 4\n"
+          "1:\tsbrs r23, 7\n\trjmp 2f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tori r26, 2\n"
+          "2:\tcp r22, r24\n\tcpc r23, r25\n\tbrsh 3f\n\tmovw r24, r22\n\tori r26, 1\n"
+          "3:\tmul r24, r20\n\tmovw r30, r0\n\tmul r25, r20\n\tadd r31, r0\n\tmul r24, r21\n\tadd r31, r0\n\t"
+          "clr r27\n\tmul r30, r18\n\tmov r20, r1\n\tmul r31, r19\n\tmov r21, r0\n\tmov r23, r1\n\t"
+          "mul r31, r18\n\tadd r20, r0\n\tadc r21, r1\n\tadc r23, r27\n\t"
+          "mul r30, r19\n\tadd r20, r0\n\tadc r21, r1\n\tadc r23, r27\n\tclr __zero_reg__\n\t"
+          "lsl r20\n\trol r21\n\trol r23\n\tlsl r20\n\trol r21\n\trol r23\n\t"
+          "mov r24, r21\n\tmov r25, r23\n\t" FIX_OCT_ASM
+          : "+r"(ry), "+r"(rx), "+r"(rpw), "+r"(rg)
+          : [tab] "i"(k_asin_hbam)
+          : "r0", "r26", "r27", "r30", "r31");
+  return rx;
+}
+#else
+int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) { return fix_angle_oct_bam_c(small_q15, octant); }
+int16_t fix_angle_scaled_bam(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14) {
+  return fix_angle_scaled_bam_c(y, x, pw, g_q14);
+}
+#endif
 
 int16_t fix_angle_sc_bam(int16_t sin_q15, int16_t cos_q15) {
   uint16_t as = sin_q15 < 0 ? (uint16_t)-sin_q15 : (uint16_t)sin_q15;

@@ -12,6 +12,8 @@
  *   fix_atan2_bam               |error| <= 1.25 bam (0.007 deg), any nonzero
  *                               int32 input; atan2(0, 0) = 0
  *   fix_angle_sc_bam            |error| <= 1 bam for a unit (sin, cos)
+ *   fix_angle_scaled_bam        |error| <= 2 bam (measured 1.5) with the
+ *                               scale of fix_rsqrt, as the IK uses it
  *   fix_rsqrt                   relative error <= 7e-5
  *   fix_sqrt_u32                exact floor(sqrt(v))
  *   fix_sqrt_frac_u32           exact floor(sqrt(v) * 2^frac_bits)
@@ -70,6 +72,12 @@ int16_t fix_angle_sc_bam(int16_t sin_q15, int16_t cos_q15);
 #define FIX_OCT_YNEG 4u
 int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant);
 
+/* Angle of (x, y) given its reciprocal length as pw * g_q14 / 2^14 (pw a
+ * power of two, g_q14 from fix_rsqrt): the smaller component m gives
+ * ((m * pw) mod 2^16) * g_q14 >> 14 = m / |(x, y)| in Q15, which must fit
+ * 15 bits; then fix_angle_oct_bam. Only one component is scaled. */
+int16_t fix_angle_scaled_bam(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14);
+
 /* Reciprocal square root without division, for v >= 1 (0 is taken as 1):
  *   v       ~= u16 * 2^(16 + 2k)    (u16 in [2^14, 2^16), k <= 0)
  *   1/sqrt(v) = g_q14 * 2^-(30 + k) (relative error <= 7e-5)
@@ -80,6 +88,21 @@ typedef struct {
   int8_t k;
 } fix_rsqrt_t;
 void fix_rsqrt(uint32_t v, fix_rsqrt_t *r);
+
+/* On the AVR fix_sin_q15, fix_sincos_q15, fix_rsqrt, fix_angle_oct_bam and
+ * fix_angle_scaled_bam are assembly; these are the portable C they must
+ * match bit for bit (bench/avr_fixmath.c compares them), and what the other
+ * builds run. */
+#if defined(__AVR__) && defined(__AVR_HAVE_MUL__)
+#define FIX_AVR_ASM 1
+#else
+#define FIX_AVR_ASM 0
+#endif
+int16_t fix_sin_q15_c(int16_t angle_bam);
+void fix_sincos_q15_c(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15);
+void fix_rsqrt_c(uint32_t v, fix_rsqrt_t *r);
+int16_t fix_angle_oct_bam_c(uint16_t small_q15, uint8_t octant);
+int16_t fix_angle_scaled_bam_c(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14);
 
 /* One-bit shifts of a 32-bit value: on the AVR four instructions, which
  * avr-gcc would otherwise fold back into a counted loop. */

@@ -7,6 +7,9 @@
 #endif
 #include "gait.h"
 
+#include <string.h>
+
+#include "flashstr.h"
 #include "gait_internal.h"
 #include "quintic.h"
 
@@ -61,31 +64,31 @@ const char *gait_status_text(gait_status_t s) {
   return "unknown";
 }
 
-void gait_defaults(gait_params_t *p) {
-  p->step_length_q4mm = KIN_MM_TO_Q4(ROBOT_GAIT_STEP_LENGTH_MM);
-  p->step_height_q4mm = KIN_MM_TO_Q4(ROBOT_GAIT_STEP_HEIGHT_MM);
-  p->period_ms = (uint16_t)(ROBOT_GAIT_PERIOD_S * 1000.0 + 0.5);
-  p->heading_bam = 0;
-  p->turn_bam = 0;
-  p->body_height_q4mm = KIN_STANCE_HEIGHT_Q4MM;
-  p->type = GAIT_TRIPOD;
-  p->frame_hz = ROBOT_GAIT_FRAME_RATE_HZ;
-}
+static const FLASH gait_params_t DEFAULTS = {
+    KIN_MM_TO_Q4(ROBOT_GAIT_STEP_LENGTH_MM),
+    KIN_MM_TO_Q4(ROBOT_GAIT_STEP_HEIGHT_MM),
+    (uint16_t)(ROBOT_GAIT_PERIOD_S * 1000.0 + 0.5),
+    0, /* heading */
+    0, /* turn */
+    KIN_STANCE_HEIGHT_Q4MM,
+    GAIT_TRIPOD,
+    ROBOT_GAIT_FRAME_RATE_HZ,
+};
+
+void gait_defaults(gait_params_t *p) { *p = DEFAULTS; }
 
 static gait_status_t prepare_upto(uint8_t i, uint8_t stage);
 
-GAIT_COLD_END
-static gait_motion_t motion_at(uint32_t k) {
-  if (g.pend_valid && k >= g.pend.k0) return gait_ramp_at(&g.pend, k);
-  return gait_ramp_at(&g.act, k);
-}
+/* The ramp in force at frame k. */
+static const gait_ramp_t *ramp_for(uint32_t k) { return (g.pend_valid && k >= g.pend.k0) ? &g.pend : &g.act; }
 
-GAIT_COLD_BEGIN
+static gait_motion_t motion_at(uint32_t k) { return gait_ramp_at(ramp_for(k), k); }
+
 /* No motion at frame k or after. */
 static bool still_from(uint32_t k) {
   const gait_ramp_t *r = g.pend_valid ? &g.pend : &g.act;
   if (!gait_motion_zero(&r->to)) return false;
-  return k >= r->k0 + r->len || (gait_motion_zero(&r->from) && gait_motion_zero(&r->to));
+  return k >= r->k0 + r->len || gait_motion_zero(&r->from);
 }
 
 static void ramp_make(gait_ramp_t *r, const gait_motion_t *from, const gait_motion_t *to,
@@ -93,25 +96,22 @@ static void ramp_make(gait_ramp_t *r, const gait_motion_t *from, const gait_moti
   r->from = *from;
   r->to = *to;
   r->k0 = k0;
-  r->len = len ? len : 1;
+  r->len = len; /* a cycle: at least 2 * GAIT_MIN_FRAMES_PER_STEP frames */
   r->inv_len_q24 = quintic_inv_q24(r->len);
 }
 
-GAIT_COLD_END
 static void foot_q4(const leg_state_t *l, int16_t z, kin_vec_q4mm_t *f) {
-  f->x = (int16_t)((l->p_q16mm[0] + 2048) >> 12);
-  f->y = (int16_t)((l->p_q16mm[1] + 2048) >> 12);
+  f->x = (int16_t)gait_q16_to_q4(l->p_q16mm[0]);
+  f->y = (int16_t)gait_q16_to_q4(l->p_q16mm[1]);
   f->z = z;
 }
 
-GAIT_COLD_BEGIN
 /* Lift-off pattern starting at frame ks with the leg on the ground longest. */
 static void schedule(uint32_t ks) {
   uint8_t oldest = 0;
   uint32_t best_age = 0;
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    const leg_state_t *l = &g.leg[i];
-    uint32_t age = ks - l->k_td;
+    uint32_t age = ks - g.leg[i].k_td;
     if (i == 0 || age > best_age) {
       best_age = age;
       oldest = i;
@@ -120,39 +120,38 @@ static void schedule(uint32_t ks) {
   uint8_t n = g.timing.n_steps;
   uint8_t j0 = gait_slot(g.params.type, oldest);
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    uint8_t rel = (uint8_t)((gait_slot(g.params.type, i) + n - j0) % n);
-    g.leg[i].next_lo = ks + (uint32_t)rel * g.timing.frames_per_step;
+    uint8_t rel = (uint8_t)(gait_slot(g.params.type, i) + n - j0); /* slots are below n */
+    if (rel >= n) rel = (uint8_t)(rel - n);
+    /* Under a cycle (6 * GAIT_MAX_FRAMES_PER_STEP frames): a 16-bit product. */
+    g.leg[i].next_lo = ks + (uint16_t)(rel * g.timing.frames_per_step);
   }
 }
 
+/* Timing of g.params and a ramp of the motion from `from` to its steady
+ * motion (zero when stopping) over a cycle from frame k0; the lift-off
+ * pattern from frame ks. */
+static void plan(gait_ramp_t *r, const gait_motion_t *from, uint32_t k0, uint32_t ks) {
+  gait_motion_t to;
+  gait_timing(&g.params, &g.timing, &to); /* checked when requested */
+  if (g.stopping) memset(&to, 0, sizeof to);
+  ramp_make(r, from, &to, k0, g.timing.cycle_frames);
+  schedule(ks);
+}
+
 /* Applies the stored request at the start of frame g.k (needs no pending ramp). */
+GAIT_O2_BEGIN
 static void apply_request(void) {
   uint32_t ks = g.k;
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++)
     if (g.leg[i].swinging && g.leg[i].k_td > ks) ks = g.leg[i].k_td;
   gait_motion_t from = motion_at(ks + 1);
   g.params = g.request;
-  gait_timing(&g.params, &g.timing); /* checked when requested */
-  gait_motion_t to;
-  gait_steady_motion(&g.params, &g.timing, &to);
-  if (g.stopping) to.dx_q16mm = to.dy_q16mm = to.dpsi_q20rad = 0;
-  ramp_make(&g.pend, &from, &to, ks + 1, g.timing.cycle_frames);
+  plan(&g.pend, &from, ks + 1, ks);
   g.pend_valid = true;
-  schedule(ks);
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) g.leg[i].prepared = 0; /* planned for the old motion */
   g.have_request = false;
 }
-
-/* Leg i on the ground at the stance foot n (leg frame), joints q. */
-static void leg_reset(uint8_t i, const kin_vec_q4mm_t *n, const kin_joints_bam_t *q) {
-  leg_state_t *l = &g.leg[i];
-  l->p_q16mm[0] = (int32_t)n->x << 12;
-  l->p_q16mm[1] = (int32_t)n->y << 12;
-  l->q = *q;
-  l->swinging = false;
-  l->prepared = 0;
-  l->k_td = 0;
-}
+GAIT_O2_END
 
 /* gait_check, unless p passed the last one. */
 static gait_status_t checked(const gait_params_t *p) {
@@ -164,25 +163,23 @@ gait_status_t gait_start_begin(const gait_params_t *p) {
   g.starting = false;
   gait_status_t st = checked(p);
   if (st != GAIT_OK) return st;
+  /* Everything from scratch: flags off, every leg on the ground since frame
+   * 0, nothing prepared; the cached motion is zero, the body's motion until
+   * the first lift-offs, with its rotation (gait_rot_make(0) is all zero)
+   * and no leg's share computed yet. */
+  memset(&g, 0, sizeof g);
   g.params = *p;
-  gait_timing(&g.params, &g.timing);
-  g.k = 0;
-  g.step = 0;
-  g.stopping = false;
-  g.have_request = false;
-  g.pend_valid = false;
   /* The stance foot is the same point in every leg frame: one IK. */
   kin_vec_q4mm_t n;
   kin_joints_bam_t q;
   kin_stance_foot_leg(KIN_STANCE_RADIUS_Q4MM, g.params.body_height_q4mm, &n);
   kin_leg_ik(&n, &q); /* reachable: gait_check passed */
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) leg_reset(i, &n, &q);
-  gait_motion_t zero = {0, 0, 0}, to;
-  gait_steady_motion(&g.params, &g.timing, &to);
-  ramp_make(&g.act, &zero, &to, GAIT_START_FRAMES + 1u, g.timing.cycle_frames);
-  schedule(GAIT_START_FRAMES);
+  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
+    gait_q4_to_q16(&n, g.leg[i].p_q16mm);
+    g.leg[i].q = q;
+  }
+  plan(&g.act, &g.cached, GAIT_START_FRAMES + 1u, GAIT_START_FRAMES); /* from rest (zeroed) */
   g.support_mask = (uint8_t)((1u << KIN_NUM_LEGS) - 1u);
-  g.cached.dx_q16mm = g.cached.dy_q16mm = g.cached.dpsi_q20rad = 1; /* none yet */
   g.starting = true;
   return GAIT_OK;
 }
@@ -232,7 +229,7 @@ gait_status_t gait_set_params(const gait_params_t *p) {
 gait_status_t gait_request_stop(void) {
   if (!g.walking) return GAIT_ERR_STATE;
   if (g.stopping) return GAIT_OK;
-  g.request = g.have_request ? g.request : g.params;
+  if (!g.have_request) g.request = g.params;
   g.stopping = true;
   g.have_request = true;
   return GAIT_OK;
@@ -245,31 +242,32 @@ void gait_halt(void) {
   g.have_request = false;
 }
 
-GAIT_COLD_END
 static bool same_motion(const gait_motion_t *a, const gait_motion_t *b) {
-  return a->dx_q16mm == b->dx_q16mm && a->dy_q16mm == b->dy_q16mm && a->dpsi_q20rad == b->dpsi_q20rad;
+  return memcmp(a, b, sizeof *a) == 0;
 }
 
 /* Rotation and leg share of motion m for leg i: the cached ones when m is the
  * current frame's motion (always, when walking steadily). */
 static const gait_leg_motion_t *cached_leg_motion(uint8_t i) {
-  if (!(g.legm_valid & (1u << i))) {
-    gait_leg_motion(i, &g.cached, &g.rot, &g.legm[i]);
-    g.legm_valid |= (uint8_t)(1u << i);
+  uint8_t bit = (uint8_t)(1u << i);
+  gait_leg_motion_t *c = &g.legm[i];
+  if (!(g.legm_valid & bit)) {
+    gait_leg_motion(i, &g.cached, &g.rot, c);
+    g.legm_valid |= bit;
   }
-  return &g.legm[i];
+  return c;
 }
 
-GAIT_COLD_BEGIN
-static void leg_motion_of(uint8_t i, const gait_motion_t *m, gait_rot_t *r, gait_leg_motion_t *c) {
-  if (same_motion(m, &g.cached)) {
-    *r = g.rot;
-    *c = *cached_leg_motion(i);
-    return;
-  }
-  gait_rot_make(m->dpsi_q20rad, r);
-  gait_leg_motion(i, m, r, c);
+/* Joint rates of leg i's foot on the ground at p (leg frame, joints q)
+ * under the support motion m, over n_sw frames of swing. */
+GAIT_O2_BEGIN
+static gait_status_t ground_rates(uint8_t i, const gait_motion_t *m, const int32_t p_q16mm[2],
+                                  const kin_joints_bam_t *q, uint16_t n_sw, int16_t v[3]) {
+  bool cached = same_motion(m, &g.cached);
+  return gait_support_rates(i, m, cached ? &g.rot : 0, cached ? cached_leg_motion(i) : 0, p_q16mm, q, n_sw,
+                            v);
 }
+GAIT_O2_END
 
 /* A swing is prepared in two stages, a frame apart, before its lift-off,
  * so that legs lifting off together do not all cost their IK in one frame:
@@ -283,48 +281,27 @@ static void leg_motion_of(uint8_t i, const gait_motion_t *m, gait_rot_t *r, gait
  * A stage not done in time (start, after a change) is done at lift-off. */
 static gait_status_t prepare_touchdown(uint8_t i) {
   leg_state_t *l = &g.leg[i];
-  uint16_t n_sw = g.timing.swing_frames;
-  gait_motion_t m_td = motion_at(l->next_lo + n_sw + 1);
-  kin_vec_q4mm_t n, tdb, td;
-  gait_neutral(i, g.params.body_height_q4mm, &n);
-  gait_advance(&n, &m_td, g.timing.support_frames, &tdb);
-  kin_status_t ks = gait_body_to_leg(i, &tdb, &td);
-  kin_joints_bam_t q_td;
-  if (ks == KIN_OK) ks = kin_leg_ik(&td, &q_td);
-  if (ks != KIN_OK) return gait_from_kin(ks);
-  int16_t v1[3];
-  int32_t ptd[2] = {(int32_t)td.x << 12, (int32_t)td.y << 12};
-  gait_rot_t r;
-  gait_leg_motion_t c;
-  leg_motion_of(i, &m_td, &r, &c);
-  if (!gait_joint_rates(&q_td, ptd, &r, &c, n_sw, v1)) return GAIT_ERR_JOINT_LIMIT;
-  l->u.pre.q_td = q_td;
-  l->u.pre.td = td;
-  for (uint8_t j = 0; j < 3; j++) l->u.pre.v1[j] = v1[j];
-  l->prepared = 1;
-  return GAIT_OK;
+  gait_motion_t m_td = motion_at(l->next_lo + g.timing.swing_frames + 1);
+  /* Written in place: on an error the gait halts and the plan is not used. */
+  gait_status_t st = gait_from_kin(gait_target(i, g.params.body_height_q4mm, &m_td, g.timing.support_frames,
+                                               &l->u.pre.td, &l->u.pre.q_td));
+  if (st != GAIT_OK) return st;
+  int32_t ptd[2];
+  gait_q4_to_q16(&l->u.pre.td, ptd);
+  st = ground_rates(i, &m_td, ptd, &l->u.pre.q_td, g.timing.swing_frames, l->u.pre.v1);
+  if (st == GAIT_OK) l->prepared = 1;
+  return st;
 }
 
 static gait_status_t prepare_liftoff(uint8_t i) {
   leg_state_t *l = &g.leg[i];
-  gait_rot_t r;
-  gait_leg_motion_t c;
-  const kin_vec_q4mm_t *td = &l->u.pre.td;
-  kin_vec_q4mm_t apex = {(int16_t)((((l->p_q16mm[0] + 2048) >> 12) + td->x) >> 1),
-                         (int16_t)((((l->p_q16mm[1] + 2048) >> 12) + td->y) >> 1),
-                         (int16_t)(td->z + g.params.step_height_q4mm)};
-  kin_joints_bam_t q_m;
-  kin_status_t ks = kin_leg_ik(&apex, &q_m);
-  if (ks != KIN_OK) return gait_from_kin(ks);
-  int16_t v0[3];
+  kin_vec_q4mm_t f;
+  foot_q4(l, l->u.pre.td.z, &f);
+  gait_status_t st = gait_from_kin(gait_apex_ik(&f, &l->u.pre.td, g.params.step_height_q4mm, &l->u.pre.q_m));
   gait_motion_t m_now = motion_at(g.k + 1);
-  leg_motion_of(i, &m_now, &r, &c);
-  if (!gait_joint_rates(&l->q, l->p_q16mm, &r, &c, g.timing.swing_frames, v0))
-    return GAIT_ERR_JOINT_LIMIT;
-  l->u.pre.q_m = q_m;
-  for (uint8_t j = 0; j < 3; j++) l->u.pre.v0[j] = v0[j];
-  l->prepared = 2;
-  return GAIT_OK;
+  if (st == GAIT_OK) st = ground_rates(i, &m_now, l->p_q16mm, &l->q, g.timing.swing_frames, l->u.pre.v0);
+  if (st == GAIT_OK) l->prepared = 2;
+  return st;
 }
 
 /* Runs the stages of leg i due by now (stage 1 before stage 2). */
@@ -346,10 +323,8 @@ static gait_status_t lift_off(uint8_t i) {
   for (uint8_t j = 0; j < 3; j++)
     if (!quintic_joint_make(a0[j], am[j], a1[j], l->u.pre.v0[j], l->u.pre.v1[j], &sw[j]))
       return GAIT_ERR_BAD_PARAM;
-  kin_vec_q4mm_t td = l->u.pre.td;
-  for (uint8_t j = 0; j < 3; j++) l->u.sw[j] = sw[j];
-  l->p_q16mm[0] = (int32_t)td.x << 12;
-  l->p_q16mm[1] = (int32_t)td.y << 12;
+  gait_q4_to_q16(&l->u.pre.td, l->p_q16mm);
+  memcpy(l->u.sw, sw, sizeof sw);
   l->n_sw = g.timing.swing_frames;
   l->k_td = g.k + l->n_sw;
   l->inv_sw_q24 = quintic_inv_q24(l->n_sw);
@@ -371,11 +346,18 @@ static uint32_t prepare_frame(uint8_t i) {
 
 GAIT_COLD_BEGIN
 static bool at_neutral(uint8_t i) {
-  kin_vec_q4mm_t n, f;
-  kin_stance_foot_leg(KIN_STANCE_RADIUS_Q4MM, g.params.body_height_q4mm, &n);
-  foot_q4(&g.leg[i], n.z, &f);
-  int16_t dx = (int16_t)(f.x - n.x), dy = (int16_t)(f.y - n.y);
+  /* The neutral point is (stance radius, 0) in every leg frame
+   * (kin_stance_foot_leg); within 1/16 mm of it in x and y. */
+  kin_vec_q4mm_t f;
+  foot_q4(&g.leg[i], 0, &f);
+  int16_t dx = (int16_t)(f.x - KIN_STANCE_RADIUS_Q4MM), dy = f.y;
   return dx >= -1 && dx <= 1 && dy >= -1 && dy <= 1;
+}
+
+static bool all_at_neutral(void) {
+  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++)
+    if (!at_neutral(i)) return false;
+  return true;
 }
 
 GAIT_COLD_END
@@ -384,74 +366,88 @@ static gait_status_t fail(gait_status_t st) {
   return st;
 }
 
+/* Quintic weights of the last swing time evaluated this frame. */
+typedef struct {
+  quintic_weights_t w;
+  uint16_t k, n; /* swing frame and length they are for */
+} weights_cache_t;
+
+/* Joints of leg i at frame k = g.k: the touch-down joints when its swing
+ * ends, the quintic while it swings (weights shared by legs at the same
+ * swing time), else the IK of its support foot moved by this frame's motion. */
+GAIT_COLD_BEGIN
+static gait_status_t leg_joints(uint8_t i, uint32_t k, weights_cache_t *wc) {
+  leg_state_t *l = &g.leg[i];
+  int16_t *q = &l->q.t1;
+  if (l->swinging && k >= l->k_td) {
+    l->swinging = false; /* p_q16mm already holds the touch-down point */
+    for (uint8_t j = 0; j < 3; j++) q[j] = (int16_t)(l->u.sw[j].a0_bam + l->u.sw[j].d1_bam);
+    return GAIT_OK;
+  }
+  if (l->swinging) {
+    uint16_t kk = (uint16_t)(k + l->n_sw - l->k_td);
+    if (kk != wc->k || l->n_sw != wc->n) {
+      quintic_weights_at(kk, l->n_sw, l->inv_sw_q24, &wc->w);
+      wc->k = kk;
+      wc->n = l->n_sw;
+    }
+    int16_t a[3];
+    quintic_apply3(l->u.sw, &wc->w, a);
+    kin_joints_bam_t qs = {a[0], a[1], a[2]};
+    if (kin_joints_check(&qs) != KIN_OK) return GAIT_ERR_JOINT_LIMIT;
+    l->q = qs;
+    return GAIT_OK;
+  }
+  gait_leg_step(l->p_q16mm, &g.rot, cached_leg_motion(i));
+  kin_vec_q4mm_t f;
+  foot_q4(l, (int16_t)-g.params.body_height_q4mm, &f);
+  return gait_from_kin(kin_leg_ik(&f, &l->q));
+}
+GAIT_COLD_END
+
+/* Swing preparation and lift-off of leg i (on the ground) at frame k = g.k;
+ * *lifted is set when it lifts off. */
+static gait_status_t leg_schedule(uint8_t i, uint32_t k, bool *lifted) {
+  leg_state_t *l = &g.leg[i];
+  if (k < l->next_lo) {
+    uint32_t ahead = prepare_frame(i) - k; /* 0: stage 2 is due, 1: stage 1 */
+    return ahead < 2u ? prepare_upto(i, (uint8_t)(2u - ahead)) : GAIT_OK;
+  }
+  if (g.stopping && still_from(k) && at_neutral(i)) {
+    l->prepared = 0;
+  } else {
+    gait_status_t st = lift_off(i);
+    if (st != GAIT_OK) return st;
+    *lifted = true;
+  }
+  l->next_lo = k + g.timing.cycle_frames;
+  return GAIT_OK;
+}
+
 gait_status_t gait_frame_joints(kin_joints_bam_t q[KIN_NUM_LEGS], gait_events_t *ev) {
   if (!g.walking) return GAIT_ERR_STATE;
-  g.k++;
-  if (g.pend_valid && g.k >= g.pend.k0) {
+  uint32_t k = ++g.k; /* constant for the rest of the frame */
+  if (g.pend_valid && k >= g.pend.k0) {
     g.act = g.pend;
     g.pend_valid = false;
   }
   if (g.have_request && !g.pend_valid) apply_request();
 
-  gait_motion_t m = motion_at(g.k);
+  gait_motion_t m = motion_at(k);
   if (!same_motion(&m, &g.cached)) { /* constant while walking steadily */
     gait_rot_make(m.dpsi_q20rad, &g.rot);
     g.cached = m;
     g.legm_valid = 0; /* each leg's share is computed when first needed */
   }
-  int16_t ground = (int16_t)-g.params.body_height_q4mm;
   bool lifted = false;
-  quintic_weights_t wt;
-  uint16_t wt_k = 0xFFFFu, wt_n = 0; /* weights cached for this swing time */
-
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    leg_state_t *l = &g.leg[i];
-    if (l->swinging && g.k >= l->k_td) {
-      l->swinging = false; /* p_q16mm already holds the touch-down point */
-      l->q.t1 = (int16_t)(l->u.sw[0].a0_bam + l->u.sw[0].d1_bam);
-      l->q.t2 = (int16_t)(l->u.sw[1].a0_bam + l->u.sw[1].d1_bam);
-      l->q.t3 = (int16_t)(l->u.sw[2].a0_bam + l->u.sw[2].d1_bam);
-    } else if (l->swinging) {
-      uint16_t kk = (uint16_t)(g.k + l->n_sw - l->k_td);
-      int16_t a[3];
-      if (kk != wt_k || l->n_sw != wt_n) {
-        quintic_weights_at(kk, l->n_sw, l->inv_sw_q24, &wt);
-        wt_k = kk;
-        wt_n = l->n_sw;
-      }
-      quintic_apply3(l->u.sw, &wt, a);
-      kin_joints_bam_t qs = {a[0], a[1], a[2]};
-      if (kin_joints_check(&qs) != KIN_OK) return fail(GAIT_ERR_JOINT_LIMIT);
-      l->q = qs;
-    } else {
-      gait_leg_step(l->p_q16mm, &g.rot, cached_leg_motion(i));
-      kin_vec_q4mm_t f;
-      foot_q4(l, ground, &f);
-      kin_status_t ks = kin_leg_ik(&f, &l->q);
-      if (ks != KIN_OK) return fail(gait_from_kin(ks));
-    }
-  }
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    leg_state_t *l = &g.leg[i];
-    if (l->swinging) continue;
-    if (g.k < l->next_lo) {
-      uint32_t k2 = prepare_frame(i);
-      uint8_t due = g.k == k2 ? 2 : (g.k + 1u == k2 ? 1 : 0);
-      if (due) {
-        gait_status_t st = prepare_upto(i, due);
-        if (st != GAIT_OK) return fail(st);
-      }
-      continue;
-    }
-    if (g.stopping && still_from(g.k) && at_neutral(i)) {
-      l->prepared = 0;
-    } else {
-      gait_status_t st = lift_off(i);
-      if (st != GAIT_OK) return fail(st);
-      lifted = true;
-    }
-    l->next_lo = g.k + g.timing.cycle_frames;
-  }
+  weights_cache_t wc;
+  wc.k = 0xFFFFu; /* none yet */
+  wc.n = 0;
+  gait_status_t st = GAIT_OK;
+  for (uint8_t i = 0; i < KIN_NUM_LEGS && st == GAIT_OK; i++) st = leg_joints(i, k, &wc);
+  for (uint8_t i = 0; i < KIN_NUM_LEGS && st == GAIT_OK; i++)
+    if (!g.leg[i].swinging) st = leg_schedule(i, k, &lifted);
+  if (st != GAIT_OK) return fail(st);
 
   uint8_t mask = 0;
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++)
@@ -459,14 +455,11 @@ gait_status_t gait_frame_joints(kin_joints_bam_t q[KIN_NUM_LEGS], gait_events_t 
   g.support_mask = mask;
   if (lifted) g.step++;
   bool stopped = false;
-  if (g.stopping && !g.have_request && mask == (uint8_t)((1u << KIN_NUM_LEGS) - 1u) && still_from(g.k + 1)) {
-    bool all = true;
-    for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) all = all && at_neutral(i);
-    if (all) {
-      stopped = true;
-      g.walking = false;
-      g.stopping = false;
-    }
+  if (g.stopping && !g.have_request && mask == (uint8_t)((1u << KIN_NUM_LEGS) - 1u) && still_from(k + 1) &&
+      all_at_neutral()) {
+    stopped = true;
+    g.walking = false;
+    g.stopping = false;
   }
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) q[i] = g.leg[i].q;
   if (ev) {
@@ -488,7 +481,7 @@ gait_status_t gait_frame(uint16_t ticks[3 * KIN_NUM_LEGS], gait_events_t *ev) {
     kin_status_t ks = kin_joints_to_ticks(i, &q[i], &t[3 * i]);
     if (ks != KIN_OK) return fail(gait_from_kin(ks));
   }
-  for (uint8_t i = 0; i < 3 * KIN_NUM_LEGS; i++) ticks[i] = t[i];
+  memcpy(ticks, t, sizeof t);
   if (ev) *ev = e;
   return GAIT_OK;
 }

@@ -1,8 +1,7 @@
 /* gait_rate.c - joint rates of a support foot, from the leg Jacobian (eq 2
  * differentiated), for the swing's boundary conditions. */
-#if defined(__AVR__)
-#pragma GCC optimize("O2")
-#endif
+/* Runs once per swing (its preparation) and in the checks, never per frame:
+ * built for size (-Os). */
 #include "fixmath.h"
 #include "gait_internal.h"
 
@@ -19,9 +18,17 @@
 #define MIN_RH_Q4 16
 #define MAX_RATE_Q16 131072 /* 2 rad per swing: far beyond any QUINTIC_MAX_BAM */
 
-static int32_t rad_q16_to_bam(int32_t r) { return (r * BAM_PER_RAD + 32768) >> 16; }
+/* A displacement per frame (Q16 mm) times the swing's frames, in Q7 mm. */
+__attribute__((noinline)) static int32_t per_swing(int32_t d_q16mm, uint16_t n_sw) {
+  return (d_q16mm * (int32_t)n_sw + 256) >> 9;
+}
 
-static bool rate_small(int32_t w) { return w > -MAX_RATE_Q16 && w < MAX_RATE_Q16; }
+/* cos t / link, negated before the rounding shift when `neg` (Q7 mm -> Q16
+ * rad), t = r' / sin t3. */
+static int32_t link_rate(int16_t c_q15, int32_t t, int32_t inv_link_q8, bool neg) {
+  int32_t x = gait_dot_q15(c_q15, t, 0, 0) * inv_link_q8 + 128;
+  return (neg ? -x : x) >> 8;
+}
 
 bool gait_joint_rates(const kin_joints_bam_t *q, const int32_t p_q16mm[2], const gait_rot_t *r,
                       const gait_leg_motion_t *c, uint16_t n_sw, int16_t v_bam[3]) {
@@ -29,30 +36,45 @@ bool gait_joint_rates(const kin_joints_bam_t *q, const int32_t p_q16mm[2], const
    * the support velocity per unit of swing time, Q7 mm in the leg frame. */
   int32_t p1[2] = {p_q16mm[0], p_q16mm[1]};
   gait_leg_step(p1, r, c);
-  int32_t ux = ((p1[0] - p_q16mm[0]) * (int32_t)n_sw + 256) >> 9;
-  int32_t uy = ((p1[1] - p_q16mm[1]) * (int32_t)n_sw + 256) >> 9;
+  int32_t u[2] = {per_swing(p1[0] - p_q16mm[0], n_sw), per_swing(p1[1] - p_q16mm[1], n_sw)};
   int16_t sa, ca, s2, c2, s23, c23;
   /* The leg's plane points at t1 in the leg frame: radial and tangential parts. */
   fix_sincos_q15(q->t1, &sa, &ca);
   fix_sincos_q15(q->t2, &s2, &c2);
   fix_sincos_q15((int16_t)(q->t2 - q->t3), &s23, &c23);
-  int32_t s3 = ((int32_t)s2 * c23 - (int32_t)c2 * s23 + 16384) >> 15; /* sin(t2 - (t2 - t3)) */
-  int32_t rdot = (ca * ux + sa * uy + 16384) >> 15;
-  int32_t tang = (ca * uy - sa * ux + 16384) >> 15;
-  int32_t rh = L1_Q4 + ((L2_Q4 * c2 + L3_Q4 * c23 + 16384) >> 15);
+  int32_t s3 = gait_dot_q15(s2, c23, c2, -(int32_t)s23); /* sin(t2 - (t2 - t3)) */
+  int32_t rdot = gait_dot_q15(ca, u[0], sa, u[1]);
+  int32_t tang = gait_dot_q15(ca, u[1], sa, -u[0]);
+  int32_t rh = L1_Q4 + gait_dot_q15(L2_Q4, c2, L3_Q4, c23);
   if (rh < MIN_RH_Q4 || s3 < MIN_S3_Q15) return false;
   /* Ground feet (no vertical rate), eq 2 differentiated:
    *   t1' = tang / rh,  t2' = -cos(t2-t3) r' / (femur sin t3),
    *   (t2 - t3)' = cos(t2) r' / (tibia sin t3). */
-  int32_t w1 = (tang * 8192) / rh;          /* Q16 rad */
-  int32_t t = (rdot * 32768) / s3;          /* r' / sin t3, Q7 mm */
-  int32_t w2 = -((((int32_t)c23 * t + 16384) >> 15) * INV_L2_Q8 + 128) >> 8;
-  int32_t wphi = ((((int32_t)c2 * t + 16384) >> 15) * INV_L3_Q8 + 128) >> 8;
-  if (!rate_small(w1) || !rate_small(w2) || !rate_small(wphi)) return false;
-  int32_t v[3] = {rad_q16_to_bam(w1), rad_q16_to_bam(w2), rad_q16_to_bam(w2 - wphi)};
+  int32_t t = (rdot * 32768) / s3; /* r' / sin t3, Q7 mm */
+  int32_t w[3] = {(tang * 8192) / rh, link_rate(c23, t, INV_L2_Q8, true), /* Q16 rad */
+                  link_rate(c2, t, INV_L3_Q8, false)};
+  for (uint8_t j = 0; j < 3; j++)
+    if (w[j] <= -MAX_RATE_Q16 || w[j] >= MAX_RATE_Q16) return false;
+  w[2] = w[1] - w[2]; /* t3' = t2' - (t2 - t3)' */
+  /* v_bam may be partly written when false (callers then drop it). */
   for (uint8_t j = 0; j < 3; j++) {
-    if (v[j] < -QUINTIC_MAX_BAM || v[j] > QUINTIC_MAX_BAM) return false;
-    v_bam[j] = (int16_t)v[j];
+    int32_t v = gait_mul_q16(w[j], BAM_PER_RAD);
+    if (v < -QUINTIC_MAX_BAM || v > QUINTIC_MAX_BAM) return false;
+    v_bam[j] = (int16_t)v;
   }
   return true;
+}
+
+gait_status_t gait_support_rates(uint8_t leg_idx, const gait_motion_t *m, const gait_rot_t *r,
+                                 const gait_leg_motion_t *c, const int32_t p_q16mm[2],
+                                 const kin_joints_bam_t *q, uint16_t n_sw, int16_t v_bam[3]) {
+  gait_rot_t rm;
+  gait_leg_motion_t cm;
+  if (!r) {
+    gait_rot_make(m->dpsi_q20rad, &rm);
+    gait_leg_motion(leg_idx, m, &rm, &cm);
+    r = &rm;
+    c = &cm;
+  }
+  return gait_joint_rates(q, p_q16mm, r, c, n_sw, v_bam) ? GAIT_OK : GAIT_ERR_JOINT_LIMIT;
 }

@@ -1,10 +1,15 @@
 /* health.c - round-robin servo health polling with once-per-episode reports. */
 #include "health.h"
 
+#include "fmt.h"
+
 static uint8_t next_index;
 static uint8_t vbat_dv;
 static uint16_t faults;
-static uint32_t faulted; /* bit i: servo i is in a fault episode */
+/* Servo i is in a fault episode. A byte each, not bits of a uint32_t: a
+ * 32-bit variable shift is a loop of four-byte shifts on the AVR. */
+#define HEALTH_MAX_SERVOS 32u
+static bool faulted[HEALTH_MAX_SERVOS];
 static bool supply_low;  /* a low-supply episode has been reported */
 
 void health_init(void)
@@ -12,7 +17,7 @@ void health_init(void)
     next_index = 0;
     vbat_dv = 0;
     faults = 0;
-    faulted = 0;
+    for (uint8_t k = 0; k < HEALTH_MAX_SERVOS; k++) faulted[k] = false;
     supply_low = false;
 }
 
@@ -49,7 +54,7 @@ bool health_poll_next(dxl_t *d, const uint8_t *ids, uint8_t count, uint8_t vbat_
     r->load_raw = h.load_raw;
     if (res == DXL_OK || res == DXL_SERVO_ERROR) vbat_dv = h.voltage_dv;
     r->kind = classify(res, &h, vbat_min_dv);
-    uint32_t bit = (uint32_t)1u << i;
+    bool *episode = &faulted[i % HEALTH_MAX_SERVOS];
     if (r->kind == HEALTH_VOLTAGE) {
         /* One supply for all servos: one report, not one per servo. */
         if (supply_low) return false;
@@ -58,28 +63,30 @@ bool health_poll_next(dxl_t *d, const uint8_t *ids, uint8_t count, uint8_t vbat_
         return true;
     }
     if (r->kind == HEALTH_OK) {
-        faulted &= ~bit;
+        *episode = false;
         if (res == DXL_OK) supply_low = false;
         return false;
     }
-    if (faulted & bit) return false;
-    faulted |= bit;
+    if (*episode) return false;
+    *episode = true;
     faults++;
     return true;
 }
 
 uint8_t health_vbat_dv(void) { return vbat_dv; }
 uint16_t health_fault_count(void) { return faults; }
-uint32_t health_faulted_mask(void) { return faulted; }
+uint32_t health_faulted_mask(void)
+{
+    uint32_t m = 0;
+    for (uint8_t k = 0; k < HEALTH_MAX_SERVOS; k++)
+        if (faulted[k]) m |= (uint32_t)1u << k;
+    return m;
+}
+
+/* In health_kind_t order. */
+static const FLASH char KIND_NAMES[] = "ok\0timeout\0bus\0overload\0overheat\0voltage";
 
 const FLASH char *health_kind_name(health_kind_t k)
 {
-    switch (k) {
-    case HEALTH_TIMEOUT: return FSTR("timeout");
-    case HEALTH_BUS: return FSTR("bus");
-    case HEALTH_OVERLOAD: return FSTR("overload");
-    case HEALTH_OVERHEAT: return FSTR("overheat");
-    case HEALTH_VOLTAGE: return FSTR("voltage");
-    default: return FSTR("ok");
-    }
+    return fmt_nth(KIND_NAMES, (uint8_t)(k <= HEALTH_VOLTAGE ? k : HEALTH_OK));
 }

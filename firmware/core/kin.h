@@ -31,10 +31,10 @@
  *   ticks            nearest tick of the exact mapping of the angles
  *                    (|error| <= 0.51 tick).
  * Cost on the ATmega644P at 16 MHz (bench/10_kinematics.sh): kin_leg_ik
- * about 2,265 cycles (6.5x the avr-libc float IK), kin_pose_prepare +
- * kin_frame about 20,130 (1.26 ms; the issue's budget is 16,000). On the AVR
- * the body transform is inline assembly (kin.c), checked bit for bit against
- * the portable C by the bench.
+ * about 1,640 cycles (9x the avr-libc float IK), kin_pose_prepare +
+ * kin_frame about 15,600 (0.97 ms; the issue's budget is 16,000). On the AVR
+ * the per-frame path is inline assembly (kin.c, fixmath.c), checked bit for
+ * bit against the portable C by the bench.
  */
 #ifndef KIN_H
 #define KIN_H

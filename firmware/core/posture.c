@@ -1,6 +1,9 @@
 /* posture.c - rest-to-rest joint-space moves between postures (posture.h). */
 #include "posture.h"
 
+#include <string.h>
+
+#include "gait_internal.h"
 #include "quintic.h"
 
 static struct {
@@ -11,14 +14,8 @@ static struct {
   int32_t inv_n_q24;
 } g_post;
 
-static posture_status_t from_kin(kin_status_t s) {
-  switch (s) {
-    case KIN_OK: return POSTURE_OK;
-    case KIN_OUT_OF_REACH: return POSTURE_ERR_UNREACHABLE;
-    case KIN_JOINT_LIMIT: return POSTURE_ERR_JOINT_LIMIT;
-    default: return POSTURE_ERR_BAD_PARAM;
-  }
-}
+/* The kinematics' codes map to the same numbers as the gait's. */
+static posture_status_t from_kin(kin_status_t s) { return (posture_status_t)gait_from_kin(s); }
 
 posture_status_t posture_target(int16_t radius_q4mm, int16_t height_q4mm,
                                 const kin_pose_t *pose, kin_joints_bam_t q[KIN_NUM_LEGS]) {
@@ -34,33 +31,23 @@ posture_status_t posture_target(int16_t radius_q4mm, int16_t height_q4mm,
   if (z > INT16_MAX) return POSTURE_ERR_UNREACHABLE;
   body.t_q4mm.z = (int16_t)z;
   kin_vec_q4mm_t feet[KIN_NUM_LEGS];
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    kin_status_t s = kin_stance_foot_world(i, radius_q4mm, height_q4mm, &feet[i]);
-    if (s != KIN_OK) return from_kin(s);
-  }
-  kin_joints_bam_t out[KIN_NUM_LEGS];
-  kin_status_t s = kin_frame_joints(&body, feet, out, 0);
-  if (s != KIN_OK) return from_kin(s);
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) q[i] = out[i];
-  return POSTURE_OK;
-}
-
-static int32_t absdiff(int16_t a, int16_t b) {
-  int32_t d = (int32_t)a - b;
-  return d < 0 ? -d : d;
+  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) kin_stance_foot_world(i, radius_q4mm, height_q4mm, &feet[i]);
+  /* All or nothing: q is written only on success. */
+  return from_kin(kin_frame_joints(&body, feet, q, 0));
 }
 
 posture_status_t posture_start(const kin_joints_bam_t from[KIN_NUM_LEGS],
                                const kin_joints_bam_t to[KIN_NUM_LEGS],
                                uint16_t max_rate_bam_per_s, uint16_t frame_hz) {
   if (max_rate_bam_per_s == 0 || frame_hz == 0) return POSTURE_ERR_BAD_PARAM;
-  int32_t worst = 0;
+  uint16_t worst = 0; /* largest |to - from|: any two int16 are within 65535 */
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
     if (kin_joints_check(&from[i]) != KIN_OK || kin_joints_check(&to[i]) != KIN_OK)
       return POSTURE_ERR_JOINT_LIMIT;
     const int16_t *a = &from[i].t1, *b = &to[i].t1;
     for (uint8_t j = 0; j < 3; j++) {
-      int32_t d = absdiff(a[j], b[j]);
+      uint16_t ua = (uint16_t)a[j], ub = (uint16_t)b[j];
+      uint16_t d = b[j] > a[j] ? (uint16_t)(ub - ua) : (uint16_t)(ua - ub);
       if (d > worst) worst = d;
     }
   }
@@ -69,10 +56,8 @@ posture_status_t posture_start(const kin_joints_bam_t from[KIN_NUM_LEGS],
   uint32_t frames = ((uint32_t)worst * frame_hz + max_rate_bam_per_s - 1u) / max_rate_bam_per_s;
   if (frames < 1u) frames = 1u;
   if (frames > 60000u) frames = 60000u;
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    g_post.from[i] = from[i];
-    g_post.to[i] = to[i];
-  }
+  memcpy(g_post.from, from, sizeof g_post.from);
+  memcpy(g_post.to, to, sizeof g_post.to);
   g_post.n = (uint16_t)frames;
   g_post.k = 0;
   g_post.inv_n_q24 = quintic_inv_q24(g_post.n);
@@ -84,30 +69,27 @@ posture_status_t posture_frame(kin_joints_bam_t q[KIN_NUM_LEGS], uint16_t ticks[
                                bool *done) {
   if (!g_post.moving) return POSTURE_ERR_STATE;
   uint16_t k = (uint16_t)(g_post.k + 1u);
-  uint32_t u = ((uint32_t)k * (uint32_t)g_post.inv_n_q24 + 256u) >> 9;
-  if (k >= g_post.n || u > 32768u) u = 32768u;
-  int32_t w = quintic_smoothstep_q15((uint16_t)u);
+  bool fin = k >= g_post.n;
+  /* w = 1 at the end: every joint lands exactly on its target. */
+  int32_t w = quintic_smoothstep_q15(quintic_frac_q15(k, g_post.n, g_post.inv_n_q24));
   kin_joints_bam_t out[KIN_NUM_LEGS];
   uint16_t t[3 * KIN_NUM_LEGS];
+  const int16_t *a = &g_post.from[0].t1, *b = &g_post.to[0].t1;
+  int16_t *o = &out[0].t1;
+  for (uint8_t j = 0; j < 3 * KIN_NUM_LEGS; j++)
+    o[j] = (int16_t)(a[j] + ((((int32_t)b[j] - a[j]) * w + 16384) >> 15));
+  /* Between two in-limit postures every joint stays in its limits (each
+   * joint moves monotonically); the tick conversion checks again. */
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    const int16_t *a = &g_post.from[i].t1, *b = &g_post.to[i].t1;
-    int16_t *o = &out[i].t1;
-    for (uint8_t j = 0; j < 3; j++)
-      o[j] = (k >= g_post.n) ? b[j]
-                             : (int16_t)(a[j] + ((((int32_t)b[j] - a[j]) * w + 16384) >> 15));
-    /* Between two in-limit postures every joint stays in its limits (each
-     * joint moves monotonically); the tick conversion checks again. */
     kin_status_t s = kin_joints_to_ticks(i, &out[i], &t[3 * i]);
     if (s != KIN_OK) {
       g_post.moving = false;
       return from_kin(s);
     }
   }
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) q[i] = out[i];
-  if (ticks)
-    for (uint8_t i = 0; i < 3 * KIN_NUM_LEGS; i++) ticks[i] = t[i];
+  memcpy(q, out, sizeof out);
+  if (ticks) memcpy(ticks, t, sizeof t);
   g_post.k = k;
-  bool fin = k >= g_post.n;
   if (fin) g_post.moving = false;
   if (done) *done = fin;
   return POSTURE_OK;

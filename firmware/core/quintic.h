@@ -66,9 +66,15 @@ int16_t quintic_eval(const quintic_joint_t *j, uint16_t k, uint16_t n, int32_t i
 void quintic_eval3(const quintic_joint_t j[3], uint16_t k, uint16_t n, int32_t inv_n_q24,
                    int16_t out_bam[3]);
 
-/* The same in two parts, so legs at the same swing time share the weights. */
+/* The same in two parts, so legs at the same swing time share the weights.
+ * In the second half quintic_weights_at leaves the weights of (dm, d1, v0,
+ * v1) there, (P, -P - Q, -W, -V) of the local time, and `second` set. */
 void quintic_weights_at(uint16_t k, uint16_t n, int32_t inv_n_q24, quintic_weights_t *wt);
 void quintic_apply3(const quintic_joint_t j[3], const quintic_weights_t *wt, int16_t out_bam[3]);
+
+/* m / n in Q15 from inv_n_q24 = quintic_inv_q24(n), rounded, at most 1
+ * (32768), exactly 1 from m = n on. */
+uint16_t quintic_frac_q15(uint16_t m, uint16_t n, int32_t inv_n_q24);
 
 /* round(2^24 / n), n >= 1; computed once per plan. */
 int32_t quintic_inv_q24(uint16_t n);

@@ -1,9 +1,12 @@
 /* settings.c - settings table, EEPROM image with magic, version and checksum. */
 #include "settings.h"
 
+#include <stddef.h>
 #include <string.h>
 
+#include "cmd.h"
 #include "flashstr.h"
+#include "fmt.h"
 
 #include "hal.h"
 #include "robot_config.h"
@@ -13,22 +16,37 @@
 
 settings_t g_settings;
 
+/* In the order of the field table below. Kept in flash (RAM is scarce). */
+static const FLASH char NAMES[] = "frame_hz\0vbat_min_dv\0link_timeout_ms\0events";
+
+/* Where each setting lives in settings_t, and its range. */
 typedef struct {
-    const FLASH char *name;
-    int32_t min, max;
+    uint8_t offset, wide; /* wide: uint16_t, else uint8_t */
+    uint16_t min, max;
 } setting_desc_t;
 
-static const FLASH char n_frame_hz[] = "frame_hz", n_vbat[] = "vbat_min_dv", n_link[] = "link_timeout_ms",
-                        n_events[] = "events";
-/* Order matches the field switches below. Kept in flash (RAM is scarce). */
 static const FLASH setting_desc_t descs[SETTINGS_COUNT] = {
-    {n_frame_hz, 50, ROBOT_GAIT_MAX_FRAME_RATE_HZ},
-    {n_vbat, 0, 255},
-    {n_link, 0, 60000},
-    {n_events, 0, 1},
+    {offsetof(settings_t, frame_hz), 1, 50, ROBOT_GAIT_MAX_FRAME_RATE_HZ},
+    {offsetof(settings_t, vbat_min_dv), 0, 0, 255},
+    {offsetof(settings_t, link_timeout_ms), 1, 0, 60000},
+    {offsetof(settings_t, events), 0, 0, 1},
 };
 
-void settings_defaults(settings_t *s)
+/* Out of line, as settings_defaults: each caller would carry a copy. */
+static __attribute__((noinline)) uint16_t field_get(const settings_t *s, uint8_t i)
+{
+    const uint8_t *p = (const uint8_t *)s + descs[i].offset;
+    return descs[i].wide ? *(const uint16_t *)(const void *)p : *p;
+}
+
+static void field_set(settings_t *s, uint8_t i, uint16_t v)
+{
+    uint8_t *p = (uint8_t *)s + descs[i].offset;
+    if (descs[i].wide) *(uint16_t *)(void *)p = v;
+    else *p = (uint8_t)v;
+}
+
+__attribute__((noinline)) void settings_defaults(settings_t *s)
 {
     s->frame_hz = ROBOT_GAIT_FRAME_RATE_HZ;
     s->vbat_min_dv = 95;
@@ -39,9 +57,12 @@ void settings_defaults(settings_t *s)
 uint16_t settings_checksum(const uint8_t *p, uint16_t n)
 {
     uint16_t a = 0, b = 0;
+    /* a and b stay below 255, so one subtraction is the modulo. */
     while (n--) {
-        a = (uint16_t)((a + *p++) % 255u);
-        b = (uint16_t)((b + a) % 255u);
+        a = (uint16_t)(a + *p++);
+        if (a >= 255u) a = (uint16_t)(a - 255u);
+        b = (uint16_t)(b + a);
+        if (b >= 255u) b = (uint16_t)(b - 255u);
     }
     return (uint16_t)((b << 8) | a);
 }
@@ -61,28 +82,12 @@ bool settings_load(void)
     bool good = img.magic_lo == (SETTINGS_MAGIC & 0xFFu) && img.magic_hi == (SETTINGS_MAGIC >> 8) &&
                 img.layout == SETTINGS_LAYOUT && img.len == sizeof(settings_t) &&
                 ck[0] == (uint8_t)want && ck[1] == (uint8_t)(want >> 8);
-    settings_t d;
-    settings_defaults(&d);
-    if (!good) {
-        g_settings = d;
-        return false;
-    }
     /* A good image is still range-checked field by field through settings_set. */
-    g_settings = d;
-    for (uint8_t i = 0; i < SETTINGS_COUNT; i++) {
-        int32_t v = 0;
-        switch (i) {
-        case 0: v = img.s.frame_hz; break;
-        case 1: v = img.s.vbat_min_dv; break;
-        case 2: v = img.s.link_timeout_ms; break;
-        default: v = img.s.events; break;
-        }
-        if (settings_set_index(i, v) != SET_OK) {
-            g_settings = d;
-            return false;
-        }
-    }
-    return true;
+    settings_defaults(&g_settings);
+    for (uint8_t i = 0; good && i < SETTINGS_COUNT; i++)
+        good = settings_set_index((int8_t)i, field_get(&img.s, i)) == SET_OK;
+    if (!good) settings_defaults(&g_settings);
+    return good;
 }
 
 void settings_save(void)
@@ -102,12 +107,9 @@ void settings_save(void)
 
 int8_t settings_find(const char *name)
 {
-    for (uint8_t i = 0; i < SETTINGS_COUNT; i++) {
-        const FLASH char *f = descs[i].name;
-        const char *p = name;
-        while (*f && *f == *p) f++, p++;
-        if (*f == '\0' && *p == '\0') return (int8_t)i;
-    }
+    const FLASH char *f = NAMES;
+    for (uint8_t i = 0; i < SETTINGS_COUNT; i++, f = fmt_next(f))
+        if (cmd_word_eq(f, name)) return (int8_t)i;
     return -1;
 }
 
@@ -117,16 +119,9 @@ set_result_t settings_set_index(int8_t i, int32_t value)
 {
     if (i < 0 || i >= (int8_t)SETTINGS_COUNT) return SET_UNKNOWN;
     if (value < descs[i].min || value > descs[i].max) return SET_RANGE;
-    switch (i) {
-    case 0:
-        /* The tick timer divides evenly only at these rates. */
-        if (value != 50 && value != 100 && value != 200) return SET_RANGE;
-        g_settings.frame_hz = (uint16_t)value;
-        break;
-    case 1: g_settings.vbat_min_dv = (uint8_t)value; break;
-    case 2: g_settings.link_timeout_ms = (uint16_t)value; break;
-    default: g_settings.events = (uint8_t)value; break;
-    }
+    /* The tick timer divides evenly only at these rates. */
+    if (i == SETTING_FRAME_HZ && value != 50 && value != 100 && value != 200) return SET_RANGE;
+    field_set(&g_settings, (uint8_t)i, (uint16_t)value);
     return SET_OK;
 }
 
@@ -134,13 +129,9 @@ bool settings_get(const char *name, int32_t *value) { return settings_get_index(
 
 bool settings_get_index(int8_t i, int32_t *value)
 {
-    switch (i) {
-    case 0: *value = g_settings.frame_hz; return true;
-    case 1: *value = g_settings.vbat_min_dv; return true;
-    case 2: *value = g_settings.link_timeout_ms; return true;
-    case 3: *value = g_settings.events; return true;
-    default: return false;
-    }
+    if (i < 0 || i >= (int8_t)SETTINGS_COUNT) return false;
+    *value = field_get(&g_settings, (uint8_t)i);
+    return true;
 }
 
-const FLASH char *settings_name(uint8_t i) { return i < SETTINGS_COUNT ? descs[i].name : FSTR(""); }
+const FLASH char *settings_name(uint8_t i) { return i < SETTINGS_COUNT ? fmt_nth(NAMES, i) : FSTR(""); }

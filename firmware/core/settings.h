@@ -24,6 +24,7 @@ typedef enum { SET_OK = 0, SET_UNKNOWN, SET_RANGE } set_result_t;
 
 #define SETTINGS_EEPROM_ADDR 0u
 #define SETTINGS_COUNT 4u
+#define SETTING_FRAME_HZ 0 /* index of frame_hz */
 
 extern settings_t g_settings;
 

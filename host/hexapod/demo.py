@@ -165,9 +165,10 @@ def _stream(link: Link, script: str, events: list[Event], params: stream.WalkPar
                                reply_timeout_s=max(2.0, params.period_s + 2.0))
     errors = [f"line {res.error_lineno}: {res.error.line}"] if res.error else []
     if not errors:
-        # `stop` finishes the step in progress; the walk is over at `# stopped`.
+        # `stop` finishes the step, slows down over a cycle and steps into the
+        # stance; the walk is over at `# stopped`.
         ev = link.wait_event(lambda e: e.kind in ("stopped", "fault", "halt"),
-                             params.period_s + SETTLE_S, since_t_s=started)
+                             2 * params.period_s + SETTLE_S, since_t_s=started)
         if ev is None:
             errors.append("the robot did not report '# stopped' after 'stop'")
         elif ev.kind != "stopped":

@@ -220,7 +220,9 @@ def walk(link: Link, params: WalkParams, *, stand: bool = True, wait: bool = Tru
         link.command(cmd, check=True)
         if not (wait and params.cycles > 0):
             return None
-        budget = params.cycles * params.period_s + settle_s
+        # The stop after the last cycle ramps down over one more cycle and
+        # then steps into the stance (shared/protocol.md, Walks): 1.5 cycles.
+        budget = (params.cycles + 2) * params.period_s + settle_s
         ev = link.wait_event(lambda e: e.kind in ("stopped", "fault", "halt"), budget,
                              since_t_s=started)
         if ev is None:

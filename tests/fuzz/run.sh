@@ -27,7 +27,7 @@ PY="$ROOT/.venv/bin/python"; [ -x "$PY" ] || PY=python3
 PYTHONPATH="$ROOT/host" "$PY" -m hexapod.codegen --robot "$ROOT/shared/robot.toml" "$OUT/generated/robot_config.h"
 "$CC" "${FLAGS[@]}" -I"$OUT/generated" -I"$ROOT/firmware/hal" -I"$ROOT/firmware/native" \
   -o "$OUT/fuzz_dxl_txn" "$ROOT/tests/fuzz/fuzz_dxl_txn.c" "$ROOT/firmware/core/dxl.c" \
-  "$ROOT/firmware/core/dxl_packet.c" "$ROOT/firmware/core/dxl_parser.c" \
+  "$ROOT/firmware/core/dxl_packet.c" "$ROOT/firmware/core/dxl_parser.c" "$ROOT/firmware/core/fmt.c" \
   "$ROOT/firmware/native/hal_bus_native.c" "$ROOT/firmware/native/hal_native_time.c" \
   "$ROOT/emulator/vbus.c" "$ROOT/emulator/vax12.c" -lm
 

@@ -125,11 +125,14 @@ class FakeRobot:
             self.state = "standing"
 
     def _walk(self, period_s: float, cycles: int) -> None:
+        # As the firmware's tripod: steps from 1, half a period each; N cycles
+        # then the stop (ramp down over a cycle, steps into the stance) make
+        # 2N + 3 steps (shared/protocol.md, Walks).
         step = 0
         half = period_s / 2 * self.time_scale
-        while not self._walk_stop.is_set() and (cycles == 0 or step < 2 * cycles):
-            self.send(f"# phase step={step} support={'135' if step % 2 else '246'} t_ms={self.t_ms()}")
+        while not self._walk_stop.is_set() and (cycles == 0 or step < 2 * cycles + 3):
             step += 1
+            self.send(f"# phase step={step} support={'246' if step % 2 else '135'} t_ms={self.t_ms()}")
             if self._walk_stop.wait(half):
                 break
         if self.state != "halted":

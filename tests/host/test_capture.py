@@ -84,7 +84,8 @@ def test_robot_events_on_the_same_clock_and_gait_in_metadata(tmp_path):
     bot = FakeRobot(time_scale=0.1)
     sim = daqsim.DaqSim(500, signal=const_force(2.0))
     out = tmp_path / "run.csv"
-    steps = parse_script("stand\nwait 0.2\ngait tripod\nwalk 40 25 2 2\nwait 0.5\n")
+    # 2 cycles: 2 x 2 + 3 steps of 0.1 s (a 2 s period at time_scale 0.1), then margin
+    steps = parse_script("stand\nwait 0.2\ngait tripod\nwalk 40 25 2 2\nwait 1.2\n")
     try:
         with Link.open(bot.path, connect_timeout_s=2.0) as lk:
             st = run(sim, out, link=lk, steps=steps, tail_s=0.3)
@@ -93,7 +94,7 @@ def test_robot_events_on_the_same_clock_and_gait_in_metadata(tmp_path):
     assert st.ended_by == "script done"
     ev = np.genfromtxt(daq.sidecar_paths(out)[1], delimiter=",", names=True, dtype=None, encoding="utf-8")
     phases = ev[ev["event"] == "phase"]
-    assert len(phases) == 4 and set(phases["support"]) == {135, 246}
+    assert len(phases) == 7 and set(phases["support"]) == {135, 246}
     cols, meta = daq.read_capture(out)
     assert cols["host_t_s"][0] <= phases["host_t_s"][0] and phases["host_t_s"][-1] <= cols["host_t_s"][-1]
     assert meta["firmware"]["firmware"] == "hexapod-fw"

@@ -64,8 +64,9 @@ def test_halt_sends_bang_and_sees_the_event(lk, bot):
 
 
 def test_status_heartbeat_event(lk):
+    t0 = L.clock()  # before the request: the answer can beat wait_event
     lk.request_status()
-    ev = lk.wait_event("status", 1.0)
+    ev = lk.wait_event("status", 1.0, since_t_s=t0)
     assert ev is not None and "state" in ev.fields
 
 

@@ -82,7 +82,19 @@ def test_walk_waits_for_stopped_and_reports_phases(lk):
     p = WalkParams.from_robot(robot.load(), cycles=2)
     assert p.command() == "walk 50 30 2 2"
     ev = walk(lk, p, on_event=lambda e: e.kind == "phase" and phases.append(e))
-    assert ev.kind == "stopped" and len(phases) == 4
+    assert ev.kind == "stopped" and len(phases) == 2 * 2 + 3
+
+
+def test_walk_waits_out_the_stop_ramp():
+    # Real time: 1 cycle of 0.2 s walks 5 steps of 0.1 s, 0.5 s in all, longer
+    # than cycles x period + settle; the budget must allow for the ramp down.
+    b = FakeRobot(time_scale=1.0, stand_delay_s=0.0)
+    try:
+        with Link.open(b.path, connect_timeout_s=2.0) as link:
+            ev = walk(link, WalkParams(40, 25, 0.2, 1), settle_s=0.15)
+            assert ev.kind == "stopped"
+    finally:
+        b.close()
 
 
 def test_walk_refused_is_a_command_error(lk):
@@ -122,7 +134,7 @@ def test_cli_stream_reports_the_error_line(bot, tmp_path, capsys):
 def test_cli_walk(bot, capsys):
     assert cli.main(["walk", "--port", bot.path, "--cycles", "1", "--period-s", "1"]) == 0
     out = capsys.readouterr()
-    assert "walk 50 30 1 1" in out.err and out.out.count("# phase") == 2 and "# stopped" in out.out
+    assert "walk 50 30 1 1" in out.err and out.out.count("# phase") == 2 * 1 + 3 and "# stopped" in out.out
 
 
 @pytest.mark.slow

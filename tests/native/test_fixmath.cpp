@@ -103,6 +103,28 @@ TEST(FixMath, AngleOfUnitVectorWithinOneBam) {
   EXPECT_LE(worst, 1.0);
 }
 
+// The IK's angle step: a vector (Q6 mm) and the fix_rsqrt of its square,
+// with pw = 2^(-k - 1) as kin.c uses it, against atan2.
+TEST(FixMath, ScaledAngleWithinTwoBam) {
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<int32_t> c(-16000, 16000);
+  double worst = 0;
+  for (int i = 0; i < 200000; i++) {
+    int32_t x = c(rng), y = c(rng);
+    if (i & 1) { x /= 37; y /= 37; }  // short vectors: large normalisers
+    if (x == 0 && y == 0) continue;
+    fix_rsqrt_t rs;
+    fix_rsqrt((uint32_t)(x * x + y * y), &rs);
+    ASSERT_LE(rs.k, -1);
+    uint16_t pw = (uint16_t)(1u << (-rs.k - 1));
+    int16_t a = fix_angle_scaled_bam((int16_t)y, (int16_t)x, pw, rs.g_q14);
+    EXPECT_EQ(a, fix_angle_scaled_bam_c((int16_t)y, (int16_t)x, pw, rs.g_q14));
+    double ref = std::atan2((double)y, (double)x) * 65536.0 / (2.0 * kPi);
+    worst = std::max(worst, std::fabs(wrap_bam(a - ref)));
+  }
+  EXPECT_LE(worst, 2.0);  // measured 1.47
+}
+
 TEST(FixMath, ShiftsMatchTheOperator) {
   std::mt19937 rng(13);
   for (int i = 0; i < 10000; i++) {

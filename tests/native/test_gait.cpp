@@ -9,6 +9,9 @@
 #include "gait.h"
 #include "kin.h"
 #include "robot_config.h"
+extern "C" {
+#include "gait_internal.h"
+}
 
 namespace {
 
@@ -299,4 +302,14 @@ TEST_F(Gait, FrameTicksAreTheJointsThroughTheServoMapping) {
   gait_halt();
   uint16_t t[18];
   EXPECT_EQ(gait_frame(t, nullptr), GAIT_ERR_STATE);
+}
+
+// gait_start_begin starts from a zeroed state: the cached body motion is
+// zero (the body's motion until the first lift-offs) and its cached rotation
+// the all-zero one, which must be what gait_rot_make gives for no turn.
+TEST_F(Gait, RotationOfNoTurnIsAllZero) {
+  gait_rot_t r = {123, 456};
+  gait_rot_make(0, &r);
+  EXPECT_EQ(r.s_q20, 0);
+  EXPECT_EQ(r.cm1_q20, 0);
 }

@@ -237,6 +237,63 @@ TEST(Kin, FrameIsAllOrNothing) {
   EXPECT_EQ(q[0].t1, 0x5A5A);
 }
 
+// kin_frame converts every joint to ticks in place once all IKs succeeded
+// (a tick error cannot follow, see TICKS_ALWAYS_IN_RANGE in kin.c): check
+// that premise over every joint angle inside the limits, and that the
+// frame's ticks are exactly those of its joints.
+TEST(Kin, EveryAngleInsideTheLimitsHasATick) {
+  const double lo[3] = {ROBOT_JOINTS_COXA_MIN_DEG, ROBOT_JOINTS_FEMUR_MIN_DEG, ROBOT_JOINTS_TIBIA_MIN_DEG};
+  const double hi[3] = {ROBOT_JOINTS_COXA_MAX_DEG, ROBOT_JOINTS_FEMUR_MAX_DEG, ROBOT_JOINTS_TIBIA_MAX_DEG};
+  for (uint8_t leg = 0; leg < KIN_NUM_LEGS; leg++)
+    for (int j = 0; j < 3; j++) {
+      kin_joints_bam_t q = {deg_bam(0.5 * (lo[0] + hi[0])), deg_bam(0.5 * (lo[1] + hi[1])), deg_bam(0.5 * (lo[2] + hi[2]))};
+      int16_t *a = j == 0 ? &q.t1 : j == 1 ? &q.t2 : &q.t3;
+      int checked = 0;
+      for (int32_t b = -32768; b <= 32767; b++) {
+        *a = (int16_t)b;
+        if (kin_joints_check(&q) != KIN_OK) continue;
+        uint16_t t[3];
+        ASSERT_EQ(kin_joints_to_ticks(leg, &q, t), KIN_OK) << (int)leg << " " << j << " " << b;
+        checked++;
+      }
+      EXPECT_GT(checked, 1000);
+    }
+}
+
+TEST(Kin, FrameTicksAreThoseOfItsJoints) {
+  std::mt19937 rng(31);
+  std::uniform_int_distribution<int> off(-20 * 16, 20 * 16), tilt(-deg_bam(8), deg_bam(8));
+  int ok = 0;
+  for (int n = 0; n < 500; n++) {
+    kin_pose_t pose;
+    kin_vec_q4mm_t t = {(int16_t)off(rng), (int16_t)off(rng), (int16_t)(KIN_STANCE_HEIGHT_Q4MM + off(rng) / 2)};
+    kin_pose_prepare(&pose, &t, (int16_t)tilt(rng), (int16_t)tilt(rng), (int16_t)tilt(rng));
+    kin_vec_q4mm_t feet[KIN_NUM_LEGS];
+    for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
+      ASSERT_EQ(kin_stance_foot_world(i, KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, &feet[i]), KIN_OK);
+      feet[i].x = (int16_t)(feet[i].x + off(rng));
+      feet[i].y = (int16_t)(feet[i].y + off(rng));
+      feet[i].z = (int16_t)std::abs(off(rng));
+    }
+    uint16_t ticks[3 * KIN_NUM_LEGS];
+    kin_joints_bam_t q[KIN_NUM_LEGS];
+    uint8_t bad_a = 99, bad_b = 99;
+    kin_status_t sa = kin_frame(&pose, feet, ticks, &bad_a), sb = kin_frame_joints(&pose, feet, q, &bad_b);
+    ASSERT_EQ(sa, sb);
+    if (sa != KIN_OK) {
+      EXPECT_EQ(bad_a, bad_b);
+      continue;
+    }
+    ok++;
+    for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
+      uint16_t one[3];
+      ASSERT_EQ(kin_joints_to_ticks(i, &q[i], one), KIN_OK);
+      EXPECT_EQ(0, std::memcmp(one, &ticks[3 * i], sizeof one)) << (int)i;
+    }
+  }
+  EXPECT_GT(ok, 400);
+}
+
 TEST(Kin, BodyTransformRoundTrip) {
   std::mt19937 rng(4);
   std::uniform_int_distribution<int> ang(-deg_bam(20), deg_bam(20)), off(-30 * 16, 30 * 16), pos(-250 * 16, 250 * 16);
