@@ -17,7 +17,8 @@
  *                 IK's steps (kin_rho_refine_fast, kin_dist2_fast,
  *                 kin_cos3_fast, kin_l3_times_fast, kin_r_q7_fast,
  *                 kin_sumsq_fast), the
- *                 tick conversion (kin_leg_ticks_fast), kin_pose_prepare
+ *                 tick conversion (kin_leg_ticks_fast, and the loop in
+ *                 kin_joints_to_ticks), kin_pose_prepare
  *                 and the fused fix_sincos_q15; any difference fails the
  *                 bench
  */
@@ -100,6 +101,12 @@ static uint32_t check_leg_ticks(void) {
     uint16_t a[3] = {1, 2, 3}, b[3] = {1, 2, 3};
     kin_status_t sa = kin_leg_ticks_c(leg, &q, a), sb = kin_leg_ticks_fast(leg, &q, b);
     bad += sa != sb || a[0] != b[0] || a[1] != b[1] || a[2] != b[2];
+    /* kin_joints_to_ticks (its own loop of the assembly): the C ticks for
+     * joints inside their limits, else KIN_JOINT_LIMIT with c untouched. */
+    uint16_t c[3] = {1, 2, 3};
+    kin_status_t sc = kin_joints_to_ticks(leg, &q, c);
+    kin_status_t se = kin_joints_check(&q) != KIN_OK ? KIN_JOINT_LIMIT : sa;
+    bad += sc != se || (se == KIN_OK ? memcmp(c, a, sizeof c) != 0 : (c[0] != 1 || c[1] != 2 || c[2] != 3));
   }
   return bad;
 }

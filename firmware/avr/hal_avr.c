@@ -12,6 +12,7 @@
 #include <avr/wdt.h>
 #include <util/atomic.h>
 
+#define RING_DEFINE /* ring_put and ring_get live here */
 #include "ring.h"
 
 /* ---- time: Timer1 free-running at F_CPU/8 = 2 MHz (0.5 us a count) ------ */

@@ -1,6 +1,7 @@
 /* app.c - states, the control frame, events, host input and safety. */
 #include "app.h"
 
+#include <stddef.h>
 #include <string.h>
 
 #include "app_internal.h"
@@ -59,10 +60,9 @@ const app_stats_t *app_stats(void) { return &stats; }
 
 void app_stats_reset_window(void)
 {
-    stats.overruns = 0;
-    stats.busy_us_sum = 0;
-    stats.busy_us_max = 0;
-    stats.window_frames = 0;
+    /* window_frames .. busy_us_max, one block (app.h) */
+    size_t n = offsetof(app_stats_t, sync_writes_refused) - offsetof(app_stats_t, window_frames);
+    memset(&stats.window_frames, 0, n);
 }
 
 /* In app_state_t order, then the name of anything else. */
@@ -79,13 +79,15 @@ void app_sync_joints_from_ticks(void)
     for (uint8_t leg = 0; leg < KIN_NUM_LEGS; leg++) kin_ticks_to_joints(leg, &g_app.ticks[3 * leg], &g_app.q[leg]);
 }
 
-void app_halt(void)
+void app_stop_motion(app_state_t then)
 {
     gait_halt();
     posture_cancel();
     g_app.at_stance = false;
-    if (g_app.state != APP_RELAXED) g_app.state = APP_HALTED;
+    g_app.state = then;
 }
+
+void app_halt(void) { app_stop_motion(g_app.state == APP_RELAXED ? APP_RELAXED : APP_HALTED); }
 
 /* ---- events ---------------------------------------------------------------- */
 static void event_simple(const FLASH char *text)
@@ -101,39 +103,36 @@ static void event_phase(const gait_events_t *ev)
     int32_t v[2] = {ev->step, (int32_t)hal_millis()};
     out_begin();
     out_values32(FSTR("# phase step=" OUT_V0 " support="), v);
-    for (uint8_t leg = 0; leg < KIN_NUM_LEGS; leg++)
-        if (ev->support_mask & (1u << leg)) out_char((char)('1' + leg));
+    /* Leg numbers of the mask's bits, lowest first (a shift a leg: no
+     * variable shifts). */
+    uint8_t mask = ev->support_mask;
+    for (char leg = '1'; mask; leg++, mask >>= 1)
+        if (mask & 1u) out_char(leg);
     out_values32(FSTR(" t_ms=" OUT_V0), v + 1);
     out_end_event();
 }
 
+/* What follows ` id=<id>` in a fault event, in health_kind_t order (ok,
+ * timeout, bus, overload, overheat, voltage); its value is the second. */
+static const FLASH char FAULT_MORE[] = "\0\0 result=\0 load=" OUT_V0 "\0 temp=" OUT_V0 "\0 vbat=" OUT_V1;
+
 static void event_fault(const health_report_t *r)
 {
-    int16_t v[2] = {r->id, 0};
-    const FLASH char *more = FSTR("");
-    if (r->kind == HEALTH_VOLTAGE) {
-        v[1] = r->voltage_dv;
-        more = FSTR(" vbat=" OUT_V1);
-    } else if (r->kind == HEALTH_OVERHEAT) {
-        v[1] = r->temperature_c;
-        more = FSTR(" temp=" OUT_V0);
-    } else if (r->kind == HEALTH_OVERLOAD) {
-        v[1] = (int16_t)(r->load_raw & 0x3FFu);
-        more = FSTR(" load=" OUT_V0);
-    } else if (r->kind == HEALTH_BUS) {
-        more = FSTR(" result=");
-    }
+    health_kind_t k = r->kind;
+    int16_t v[2] = {r->id, k == HEALTH_VOLTAGE   ? r->voltage_dv
+                           : k == HEALTH_OVERHEAT ? r->temperature_c
+                                                  : (int16_t)(r->load_raw & 0x3FFu)};
     out_begin();
     out_fstr(FSTR("# fault "));
-    out_fstr(health_kind_name(r->kind));
+    out_fstr(health_kind_name(k));
     out_values(FSTR(" id=" OUT_V0), v);
-    out_values(more, v + 1);
-    if (r->kind == HEALTH_BUS) out_fstr(dxl_result_name(r->result));
+    out_values(fmt_nth(FAULT_MORE, (uint8_t)k), v + 1);
+    if (k == HEALTH_BUS) out_fstr(dxl_result_name(r->result));
     out_end_event();
 }
 
 /* ---- safety reactions ------------------------------------------------------ */
-static bool motion_active(void)
+bool app_motion_busy(void)
 {
     return g_app.state == APP_WALKING || g_app.state == APP_STOPPING || g_app.state == APP_MOVING;
 }
@@ -147,12 +146,7 @@ static void on_health_fault(const health_report_t *r)
         return;
     }
     /* A stalled, hot or lost servo: stop at once and hold. */
-    if (motion_active() || g_app.state == APP_STANDING || g_app.state == APP_SITTING) {
-        gait_halt();
-        posture_cancel();
-        g_app.at_stance = false;
-        g_app.state = APP_FAULT;
-    }
+    if (app_motion_busy() || g_app.state == APP_STANDING || g_app.state == APP_SITTING) app_stop_motion(APP_FAULT);
 }
 
 static void check_link_timeout(void)
@@ -176,9 +170,7 @@ bool app_send_goal(void)
     if (!app_ticks_within_limits(g_app.ticks)) {
         /* Never reached through kin (it checks too); a last line of defence. */
         stats.sync_writes_refused++;
-        gait_halt();
-        posture_cancel();
-        g_app.state = APP_FAULT;
+        app_stop_motion(APP_FAULT);
         event_simple(FSTR("# fault limits"));
         return false;
     }
@@ -188,26 +180,26 @@ bool app_send_goal(void)
 /* ---- the control frame ----------------------------------------------------- */
 /* Out of line: inlined into main, its locals (and posture_frame's) push
  * main's stack frame past 63 bytes, beyond which the AVR reaches a local
- * only through extra pointer arithmetic in every function using it. */
+ * only through extra pointer arithmetic in every function using it.
+ * posture_frame and gait_frame write their ticks only on success, so they
+ * write g_app.ticks directly: a failed frame leaves the last goals held. */
 static __attribute__((noinline)) void frame_motion(void)
 {
-    uint16_t next[3 * KIN_NUM_LEGS];
     if (g_app.state == APP_MOVING) {
         bool done = false;
         /* g_app.q straight away: only a cache of the ticks' joints, which
          * every reader syncs first (app_sync_joints_from_ticks). */
-        if (posture_frame(g_app.q, next, &done) != POSTURE_OK) {
+        if (posture_frame(g_app.q, g_app.ticks, &done) != POSTURE_OK) {
             g_app.state = APP_FAULT;
             event_simple(FSTR("# fault posture"));
             return;
         }
-        memcpy(g_app.ticks, next, sizeof next);
         if (done) g_app.state = g_app.move_target;
         return;
     }
     if (g_app.state == APP_WALKING || g_app.state == APP_STOPPING) {
         gait_events_t ev;
-        gait_status_t st = gait_frame(next, &ev);
+        gait_status_t st = gait_frame(g_app.ticks, &ev);
         if (st != GAIT_OK) {
             int16_t reason = st;
             g_app.state = APP_FAULT;
@@ -216,7 +208,6 @@ static __attribute__((noinline)) void frame_motion(void)
             out_end_event();
             return;
         }
-        memcpy(g_app.ticks, next, sizeof next);
         if (ev.phase_changed) event_phase(&ev);
         if (g_app.state == APP_WALKING && g_app.walk_steps_limit && gait_step() >= g_app.walk_steps_limit &&
             gait_request_stop() == GAIT_OK)

@@ -55,11 +55,13 @@ uint16_t app_tick_max(uint8_t i);
 
 typedef struct {
     uint32_t frames;        /* control frames run */
-    uint32_t overruns;      /* ticks missed (a frame or command ran late), since the last reset */
-    uint32_t busy_us_sum;   /* time spent in frames since the last stats reset */
+    /* Since the last stats reset (app_stats_reset_window), in one block;
+     * `stats` prints the first two straight from here. */
+    uint32_t window_frames; /* frames */
+    uint32_t overruns;      /* ticks missed (a frame or command ran late) */
+    uint32_t busy_us_sum;   /* time spent in frames */
     uint16_t busy_us_max;
-    uint32_t window_frames; /* frames since the last stats reset */
-    uint16_t sync_writes_refused; /* frames the limit guard stopped */
+    uint16_t sync_writes_refused; /* frames the limit guard stopped (since boot) */
 } app_stats_t;
 const app_stats_t *app_stats(void);
 void app_stats_reset_window(void);

@@ -1,4 +1,5 @@
 /* app_cmds.c - the commands of shared/protocol.md: checks, then actions. */
+#include <stddef.h>
 #include <string.h>
 
 #include "app_internal.h"
@@ -215,8 +216,9 @@ static void reply_dxl_error(dxl_result_t r, uint8_t id)
     } else if (servo) {
         out_fstr(FSTR(" reported "));
         const FLASH char *sep = FSTR("");
-        for (uint8_t bit = 0; bit < 8u; bit++) {
-            if (!(g_bus.last_error & (1u << bit))) continue;
+        uint8_t bits = g_bus.last_error; /* shifted a bit a turn: no variable shifts */
+        for (uint8_t bit = 0; bits; bit++, bits >>= 1) {
+            if (!(bits & 1u)) continue;
             out_fstr(sep);
             out_fstr(dxl_error_label(bit));
             sep = FSTR(",");
@@ -229,12 +231,6 @@ static void reply_dxl_error(dxl_result_t r, uint8_t id)
 }
 
 /* ---- state guards ------------------------------------------------------------ */
-static bool motion_busy(void)
-{
-    app_state_t s = g_app.state;
-    return s == APP_WALKING || s == APP_STOPPING || s == APP_MOVING;
-}
-
 /* Motion commands are refused while halted or in a fault. */
 static bool guard_motion_allowed(void)
 {
@@ -248,7 +244,7 @@ static bool guard_motion_allowed(void)
 
 static bool guard_not_busy(void)
 {
-    if (!motion_busy()) return true;
+    if (!app_motion_busy()) return true;
     app_error(E_BUSY);
     return false;
 }
@@ -336,6 +332,9 @@ static void error_usage(app_error_t e, const FLASH char *usage)
     out_end();
 }
 
+/* `usage: ` and the running command's usage line (a bad keyword). */
+static NOINLINE void usage_error(void) { error_usage(E_USAGE, cur_usage); }
+
 /* help, scan, get (all settings): lines a loop pass (app_job_step). */
 static NOINLINE void start_job(job_kind_t kind)
 {
@@ -387,17 +386,18 @@ static void c_status(uint8_t argc, char **argv, const int16_t *v)
     app_print_status(FSTR("ok"), false);
 }
 
+_Static_assert(offsetof(app_stats_t, overruns) == offsetof(app_stats_t, window_frames) + sizeof(uint32_t),
+               "c_stats prints window_frames and overruns as two int32_t in a row");
+
 static void c_stats(uint8_t argc, char **argv, const int16_t *v)
 {
     (void)argc; (void)argv; (void)v;
     const app_stats_t *s = app_stats();
-    int32_t o[6] = {(int32_t)s->window_frames, (int32_t)s->overruns,
-                    (int32_t)(s->window_frames ? s->busy_us_sum / s->window_frames : 0), s->busy_us_max,
+    int32_t o[4] = {(int32_t)(s->window_frames ? s->busy_us_sum / s->window_frames : 0), s->busy_us_max,
                     (int32_t)out_events_dropped(), s->sync_writes_refused};
     out_begin();
-    out_values32(FSTR("ok frames=" OUT_V0 " overruns=" OUT_V0 " frame_us=" OUT_V0 " frame_max_us=" OUT_V0
-                      " events_dropped=" OUT_V0 " refused=" OUT_V0),
-                 o);
+    out_values32(FSTR("ok frames=" OUT_V0 " overruns=" OUT_V0), (const int32_t *)(const void *)&s->window_frames);
+    out_values32(FSTR(" frame_us=" OUT_V0 " frame_max_us=" OUT_V0 " events_dropped=" OUT_V0 " refused=" OUT_V0), o);
     out_end();
     app_stats_reset_window();
 }
@@ -408,18 +408,15 @@ static void c_stand(uint8_t argc, char **argv, const int16_t *v)
     (void)argc; (void)argv; (void)v;
     bool sit = cur_cmd == CMD_SIT;
     if (sit ? !guard_may_move() : !guard_not_busy()) return;
-    if (sit) start_posture(KIN_SIT_RADIUS_Q4MM, KIN_SIT_HEIGHT_Q4MM, NULL, APP_SITTING, false);
-    else start_posture(KIN_STANCE_RADIUS_Q4MM, KIN_STANCE_HEIGHT_Q4MM, NULL, APP_STANDING, true);
+    start_posture(sit ? KIN_SIT_RADIUS_Q4MM : KIN_STANCE_RADIUS_Q4MM, sit ? KIN_SIT_HEIGHT_Q4MM : KIN_STANCE_HEIGHT_Q4MM,
+                  NULL, sit ? APP_SITTING : APP_STANDING, !sit);
 }
 
 static void relax_all(void)
 {
-    gait_halt();
-    posture_cancel();
+    app_stop_motion(APP_RELAXED);
     dxl_result_t r = dxl_torque_all(&g_bus, false);
     g_app.torque_on = false;
-    g_app.at_stance = false;
-    g_app.state = APP_RELAXED;
     if (r == DXL_OK) ok();
     else reply_dxl_error(r, DXL_BROADCAST_ID);
 }
@@ -433,7 +430,7 @@ static void c_torque(uint8_t argc, char **argv, const int16_t *v)
         return;
     }
     if (!cmd_word_eq(FSTR("on"), argv[1])) {
-        error_usage(E_USAGE, cur_usage);
+        usage_error();
         return;
     }
     if (!guard_not_busy()) return;
@@ -489,7 +486,7 @@ static void c_gait(uint8_t argc, char **argv, const int16_t *v)
     uint8_t type = 0;
     while (!cmd_word_eq(gait_name(type), argv[1]))
         if (++type == GAIT_NUM_TYPES) {
-            error_usage(E_USAGE, cur_usage);
+            usage_error();
             return;
         }
     gait_params_t p = g_app.gait;
@@ -531,7 +528,8 @@ static void c_walk(uint8_t argc, char **argv, const int16_t *v)
     g_app.job_cycles = (uint16_t)v[3];
 }
 
-/* The end of `walk`: bookkeeping and the final line, or the error. */
+/* The end of `walk`: bookkeeping and the final line, or the error (also
+ * the error of a `gait` check). Ends the job. */
 static void walk_done(gait_status_t st)
 {
     g_app.job = JOB_NONE;
@@ -565,8 +563,7 @@ static bool job_check(void)
     if (g_app.job_pos == 0) { /* checking */
         if (gait_check_step(&st)) return true;
         if (st != GAIT_OK) {
-            g_app.job = JOB_NONE;
-            reply_gait_error(st);
+            walk_done(st); /* ends the job with the error, walk or gait */
             return false;
         }
         if (!walk) {
@@ -765,6 +762,18 @@ static void c_get(uint8_t argc, char **argv, const int16_t *v)
     ok();
 }
 
+/* After a settings change: a new frame rate applies at once, or (while
+ * moving) not at all. The walk's parameters follow the setting. */
+static void apply_frame_rate(uint16_t old_hz)
+{
+    uint16_t hz = g_settings.frame_hz;
+    if (hz != old_hz) {
+        if (app_motion_busy()) g_settings.frame_hz = hz = old_hz;
+        else hal_tick_start(hz);
+    }
+    g_app.gait.frame_hz = hz;
+}
+
 static void c_set(uint8_t argc, char **argv, const int16_t *v)
 {
     (void)argc; (void)v;
@@ -773,7 +782,7 @@ static void c_set(uint8_t argc, char **argv, const int16_t *v)
     if (i < 0 || !arg_number(argv[2], &ARGS[A_SET], &value)) return;
     bool rate = i == SETTING_FRAME_HZ;
     uint16_t old = g_settings.frame_hz;
-    if (rate && motion_busy()) {
+    if (rate && app_motion_busy()) {
         app_error(E_BUSY);
         return;
     }
@@ -781,28 +790,20 @@ static void c_set(uint8_t argc, char **argv, const int16_t *v)
         app_error(rate ? E_RATE : E_VALUE);
         return;
     }
-    if (rate && value != old) {
-        g_app.gait.frame_hz = (uint16_t)value;
-        hal_tick_start((uint16_t)value);
-    }
+    apply_frame_rate(old);
     reply_setting(FSTR("ok "), (uint8_t)i);
 }
 
-/* save, load and defaults. A new frame rate applies at once, or (while
- * moving) not at all. */
+/* save, load and defaults. */
 static void c_save(uint8_t argc, char **argv, const int16_t *v)
 {
     (void)argc; (void)argv; (void)v;
-    uint16_t rate = g_settings.frame_hz;
+    uint16_t old = g_settings.frame_hz;
     bool good = true;
     if (cur_cmd == CMD_SAVE) settings_save();
     else if (cur_cmd == CMD_LOAD) good = settings_load();
     else settings_defaults(&g_settings);
-    if (g_settings.frame_hz != rate) {
-        if (motion_busy()) g_settings.frame_hz = rate;
-        else hal_tick_start(g_settings.frame_hz);
-    }
-    g_app.gait.frame_hz = g_settings.frame_hz;
+    apply_frame_rate(old);
     if (good) ok();
     else app_error(E_EEPROM);
 }
@@ -811,7 +812,7 @@ static void c_selftest(uint8_t argc, char **argv, const int16_t *v)
 {
     (void)argc; (void)v;
     if (!cmd_word_eq(FSTR("wdt"), argv[1])) {
-        error_usage(E_USAGE, cur_usage);
+        usage_error();
         return;
     }
     if (g_app.state != APP_RELAXED && g_app.state != APP_HALTED) {
@@ -866,8 +867,6 @@ void app_command(char *line)
 }
 
 /* ---- jobs --------------------------------------------------------------------- */
-#define SCAN_IDS_PER_STEP 4u
-
 /* One `  ...` information line: text, then fmt with v[]. */
 static void info(const FLASH char *text, const FLASH char *fmt, const int16_t *v)
 {
@@ -900,17 +899,12 @@ bool app_job_step(void)
         break;
     case JOB_SCAN:
         if (g_app.job_pos <= DXL_MAX_ID) {
-            uint8_t found[SCAN_IDS_PER_STEP];
-            uint8_t first = g_app.job_pos;
-            uint8_t last = (uint8_t)(first + SCAN_IDS_PER_STEP - 1u > DXL_MAX_ID ? DXL_MAX_ID
-                                                                                : first + SCAN_IDS_PER_STEP - 1u);
-            uint8_t n = dxl_scan(&g_bus, first, last, found, sizeof found);
-            for (uint8_t i = 0; i < n; i++) {
-                int16_t id = found[i];
+            /* One ID a pass: one ping (~1 ms when nobody answers) delays a frame little. */
+            int16_t id = g_app.job_pos++;
+            if (dxl_scan(&g_bus, (uint8_t)id, (uint8_t)id, NULL, 0)) {
+                g_app.job_found++;
                 info(FSTR("id="), FSTR(OUT_V0), &id);
             }
-            g_app.job_found = (uint8_t)(g_app.job_found + n);
-            g_app.job_pos = (uint8_t)(last + 1u);
             return true;
         }
         {

@@ -91,8 +91,13 @@ bool app_job_step(void);
 void app_print_status(const FLASH char *prefix, bool event);
 /* Runs the servo start-up sequence (dxl_startup); returns servos that passed. */
 uint8_t app_servo_startup(void);
-/* Halt: motion stops at once, servos hold. */
+/* Motion (gait, posture move) stops at once, the servos hold their last
+ * goals, and the state becomes `then`. */
+void app_stop_motion(app_state_t then);
+/* Halt: app_stop_motion into halted (or relaxed, when relaxed). */
 void app_halt(void);
+/* Walking, stopping or in a posture move. */
+bool app_motion_busy(void);
 /* Converts goal ticks to joints for every leg (after gait frames, servo writes). */
 void app_sync_joints_from_ticks(void);
 /* Sends g_app.ticks after the limit guard; false (fault) when refused. */

@@ -63,12 +63,12 @@ uint8_t cmd_tokenize(char *line, char *argv[CMD_MAX_ARGS])
 
 #define PARSE_LIMIT 2000000000L
 
-/* *v = *v * 10 + digit; false (unchanged) when that could pass PARSE_LIMIT. */
-static bool push_digit(int32_t *v, uint8_t digit)
+/* v * 10 + digit for v >= 0, or -1 when that could pass PARSE_LIMIT. Out
+ * of line: both of its callers would carry the 32-bit arithmetic. */
+static __attribute__((noinline)) int32_t push_digit(int32_t v, uint8_t digit)
 {
-    if (*v > (PARSE_LIMIT - 9) / 10) return false;
-    *v = *v * 10 + digit;
-    return true;
+    if (v > (PARSE_LIMIT - 9) / 10) return -1;
+    return v * 10 + digit;
 }
 
 bool cmd_parse_fixed(const char *s, uint8_t decimals, int32_t *out)
@@ -92,13 +92,13 @@ bool cmd_parse_fixed(const char *s, uint8_t decimals, int32_t *out)
             frac = (int8_t)(decimals + 1);
             continue;
         }
-        if (!push_digit(&v, (uint8_t)(c - '0'))) return false;
+        if ((v = push_digit(v, (uint8_t)(c - '0'))) < 0) return false;
         if (frac >= 0) frac++;
     }
     if (!digits) return false;
     if (frac < 0) frac = 0;
     for (; frac < (int8_t)decimals; frac++)
-        if (!push_digit(&v, 0)) return false;
+        if ((v = push_digit(v, 0)) < 0) return false;
     if (round_up) v++;
     *out = neg ? -v : v;
     return true;

@@ -5,6 +5,7 @@
 #include "dxl.h"
 
 #include <stddef.h>
+#include <string.h>
 
 #include "fmt.h"
 #include "hal.h"
@@ -21,8 +22,7 @@ _Static_assert(sizeof dxl_robot_ids == ROBOT_NUM_SERVOS, "one ID per servo");
 
 void dxl_init(dxl_t *d)
 {
-    uint8_t *p = (uint8_t *)d;
-    for (uint16_t i = 0; i < sizeof *d; i++) p[i] = 0;
+    memset(d, 0, sizeof *d);
     d->timeout_us = DXL_DEFAULT_TIMEOUT_US;
     d->retries = DXL_DEFAULT_RETRIES;
     d->status_return_level = 2;
@@ -34,7 +34,8 @@ static const FLASH char RESULT_NAMES[] =
 static const FLASH char ERROR_BIT_NAMES[] =
     "voltage\0angle limit\0overheat\0range\0checksum\0overload\0instruction\0bit7";
 
-const FLASH char *dxl_result_name(dxl_result_t r)
+/* Out of line: both of its callers would carry a copy. */
+__attribute__((noinline)) const FLASH char *dxl_result_name(dxl_result_t r)
 {
     return fmt_nth(RESULT_NAMES, (uint8_t)(r < DXL_RESULT_COUNT ? r : DXL_RESULT_COUNT));
 }
@@ -212,7 +213,7 @@ dxl_result_t dxl_read_u16(dxl_t *d, uint8_t id, uint8_t addr, uint16_t *value)
 static __attribute__((noinline)) dxl_result_t write_like(dxl_t *d, uint8_t id, bool reg, uint8_t addr,
                                                          const uint8_t *data, uint8_t n)
 {
-    if (id > DXL_BROADCAST_ID || n > DXL_PARSER_PARAMS_MAX - 1u) return finish(d, DXL_BAD_ARG, 0);
+    /* The builders refuse a bad id, address or length (0 bytes). */
     wait_tx_idle();
     d->tx_len = reg ? dxl_build_reg_write(d->tx, sizeof d->tx, id, addr, data, n)
                     : dxl_build_write(d->tx, sizeof d->tx, id, addr, data, n);
@@ -274,7 +275,8 @@ dxl_result_t dxl_sync_goal(dxl_t *d, const uint8_t *ids, const uint16_t *goal_ti
     return send_only(d);
 }
 
-dxl_result_t dxl_torque_all(dxl_t *d, bool on)
+/* Out of line: inlined, each of its callers would carry the write's arguments. */
+__attribute__((noinline)) dxl_result_t dxl_torque_all(dxl_t *d, bool on)
 {
     return dxl_write_u8(d, DXL_BROADCAST_ID, DXL_ADDR_TORQUE_ENABLE, on ? 1u : 0u);
 }
@@ -312,8 +314,10 @@ dxl_result_t dxl_health(dxl_t *d, uint8_t id, dxl_health_t *h)
     return r;
 }
 
-/* One byte written, its status awaited whatever the status return level. */
-static dxl_result_t startup_write(dxl_t *d, uint8_t id, uint8_t addr, uint8_t value, uint8_t retries)
+/* One byte written, its status awaited whatever the status return level.
+ * Out of line: startup_one calls it twice. */
+static __attribute__((noinline)) dxl_result_t startup_write(dxl_t *d, uint8_t id, uint8_t addr, uint8_t value,
+                                                            uint8_t retries)
 {
     wait_tx_idle();
     d->tx_len = dxl_build_write(d->tx, sizeof d->tx, id, addr, &value, 1);

@@ -11,8 +11,9 @@ uint8_t dxl_checksum(const uint8_t *from_id, uint8_t n)
 }
 
 /* Header and instruction; the caller writes n parameter bytes at out + 5 and
- * then calls finish(). Returns 0 when it does not fit or the id is invalid. */
-static uint8_t start(uint8_t *out, uint8_t cap, uint8_t id, uint8_t inst, uint16_t n)
+ * then calls finish(). Returns 0 when it does not fit or the id is invalid.
+ * Out of line: inlined, each builder would carry a copy (~120 bytes). */
+static __attribute__((noinline)) uint8_t start(uint8_t *out, uint8_t cap, uint8_t id, uint8_t inst, uint16_t n)
 {
     uint16_t total = (uint16_t)(DXL_OVERHEAD_BYTES + n);
     if (out == NULL || id > DXL_BROADCAST_ID || total > cap || total > DXL_PACKET_MAX_BYTES) return 0;

@@ -148,30 +148,37 @@ void fix_sincos_q15_c(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
   "sbrs " oH ", 7\n\trjmp " L "f\n\tldi " oL ", 0xFF\n\tldi " oH ", 0x7F\n" L ":\t"                \
   "sbrs " S ", 7\n\trjmp " L "f\n\tneg " oH "\n\tneg " oL "\n\tsbc " oH ", __zero_reg__\n" L ":\t"
 
-/* fix_sin_q15_c in assembly. */
+/* fix_sin_q15_c in assembly; the quadrant lookup is fix_sincos_q15's
+ * subroutine (fix_sinq_asm: one copy of it in flash). */
 int16_t fix_sin_q15(int16_t angle_bam) {
   register int16_t a __asm__("r24") = angle_bam;
   register int16_t v __asm__("r26");
   __asm__("mov r20, r25\n\tandi r25, 0x3F\n\t"
           "sbrs r20, 6\n\trjmp 1f\n\tldi r18, 0\n\tldi r19, 0x40\n\tsub r18, r24\n\tsbc r19, r25\n\t"
           "movw r24, r18\n"
-          "1:\t" FIX_SINQ_ASM("r24", "r25", "r26", "r27") FIX_SIGNQ_ASM("r26", "r27", "r20", "2")
+          "1:\tcall fix_sinq_asm\n\t" FIX_SIGNQ_ASM("r26", "r27", "r20", "2")
           : "+d"(a), "=d"(v)
-          : [tab] "i"(k_sin_q15)
+          :
           : "r0", "r18", "r19", "r20", "r21", "r22", "r23", "r30", "r31");
   return v;
 }
 
-/* fix_sincos_q15_c in assembly: both quadrant values, swapped in the odd
- * quadrants, then signs (cos: the xor of the two quadrant bits). */
-void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15, int16_t *cos_q15) {
+/* fix_sincos_q15_c in assembly: both quadrant values (one copy of the
+ * lookup, the subroutine fix_sinq_asm called twice: r25:r24 in, r27:r26
+ * out), swapped in the odd quadrants, then signs (cos: the xor of the two
+ * quadrant bits). fix_sin_q15 calls fix_sinq_asm too, hence `used` (kept
+ * when only fix_sin_q15 is called) and one copy only (noinline, noclone:
+ * the label is global). */
+__attribute__((used, noinline, noclone)) void fix_sincos_q15(int16_t angle_bam, int16_t *sin_q15,
+                                                           int16_t *cos_q15) {
   register int16_t a __asm__("r24") = angle_bam;
   register int16_t sv __asm__("r26");
   register int16_t cv __asm__("r18");
   __asm__("movw r18, r24\n\tandi r19, 0x3F\n\tmov r20, r25\n\t"
           "ldi r24, 0\n\tldi r25, 0x40\n\tsub r24, r18\n\tsbc r25, r19\n\t"
-          FIX_SINQ_ASM("r18", "r19", "r26", "r27") FIX_SINQ_ASM("r24", "r25", "r18", "r19")
-          "sbrs r20, 6\n\trjmp 1f\n\tmovw r24, r26\n\tmovw r26, r18\n\tmovw r18, r24\n"
+          "rcall 8f\n\tmovw r24, r18\n\tmovw r18, r26\n\trcall 8f\n\trjmp 9f\n" /* cv, then sv */
+          ".global fix_sinq_asm\nfix_sinq_asm:\n8:\t" FIX_SINQ_ASM("r24", "r25", "r26", "r27") "ret\n"
+          "9:\tsbrs r20, 6\n\trjmp 1f\n\tmovw r24, r26\n\tmovw r26, r18\n\tmovw r18, r24\n"
           "1:\tmov r21, r20\n\tlsl r21\n\teor r21, r20\n\t"
           FIX_SIGNQ_ASM("r26", "r27", "r20", "2") FIX_SIGNQ_ASM("r18", "r19", "r21", "3")
           : "+d"(a), "=d"(sv), "=d"(cv)
@@ -381,57 +388,52 @@ int16_t fix_angle_scaled_bam_c(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14
 }
 
 #if FIX_AVR_ASM
-/* fix_angle_oct_bam_c on fixed registers: the smaller component in
- * r25:r24 (clobbered), the octant in r26, the angle out in r23:r22; Z is
- * loaded with k_asin_hbam, r18 is scratch. The row after the last is read
- * (and multiplied by a zero fraction) instead of branching around it. */
-#define FIX_OCT_ASM                                                                              \
-  "cpi r24, 1\n\tldi r18, 0x60\n\tcpc r25, r18\n\tbrlo 1f\n\tldi r24, 0\n\tldi r25, 0x60\n"        \
-  "1:\tldi r30, lo8(%[tab])\n\tldi r31, hi8(%[tab])\n\t"                                        \
-  "add r30, r25\n\tadc r31, __zero_reg__\n\tadd r30, r25\n\tadc r31, __zero_reg__\n\t"             \
-  "lpm r22, Z+\n\tlpm r23, Z+\n\tlpm r18, Z\n\tsub r18, r22\n\t"                                \
-  "mul r18, r24\n\tlsl r0\n\tadc r22, r1\n\tclr __zero_reg__\n\tadc r23, __zero_reg__\n\t"         \
-  /* octant fold; a = 32768 - a is a negation plus 0x80 in the high byte */                    \
-  "sbrs r26, 0\n\trjmp 2f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tsubi r23, 0x80\n"       \
-  "2:\tsubi r22, 0xFF\n\tsbci r23, 0xFF\n\tlsr r23\n\tror r22\n\t"                               \
-  "sbrs r26, 1\n\trjmp 3f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tsubi r23, 0x80\n"       \
-  "3:\tsbrs r26, 2\n\trjmp 4f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n"                  \
-  "4:"
-
-int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) {
-  register uint16_t u __asm__("r24") = small_q15;
-  register uint16_t a __asm__("r22");
-  register uint8_t o __asm__("r26") = octant;
-  __asm__(FIX_OCT_ASM
-          : "+r"(u), "=&r"(a), "+r"(o)
-          : [tab] "i"(k_asin_hbam)
-          : "r0", "r18", "r30", "r31");
-  return (int16_t)a;
-}
-
-/* fix_angle_scaled_bam_c in assembly, on the argument registers: octant
- * (r26), smaller component (r25:r24), its 16-bit product with pw (r31:r30),
- * bits 14..29 of the product with g (the top word after two left shifts of
- * bytes 1..3: byte 0 never carries), then the lookup. */
-int16_t fix_angle_scaled_bam(int16_t y, int16_t x, uint16_t pw, uint16_t g_q14) {
-  register int16_t ry __asm__("r24") = y;
-  register int16_t rx __asm__("r22") = x;
-  register uint16_t rpw __asm__("r20") = pw;
-  register uint16_t rg __asm__("r18") = g_q14;
-  __asm__("clr r26\n\t"
-          "sbrs r25, 7\n\trjmp 1f\n\tneg r25\n\tneg r24\n\tsbc r25, __zero_reg__\n\tori r26, 4\n"
-          "1:\tsbrs r23, 7\n\trjmp 2f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tori r26, 2\n"
-          "2:\tcp r22, r24\n\tcpc r23, r25\n\tbrsh 3f\n\tmovw r24, r22\n\tori r26, 1\n"
-          "3:\tmul r24, r20\n\tmovw r30, r0\n\tmul r25, r20\n\tadd r31, r0\n\tmul r24, r21\n\tadd r31, r0\n\t"
-          "clr r27\n\tmul r30, r18\n\tmov r20, r1\n\tmul r31, r19\n\tmov r21, r0\n\tmov r23, r1\n\t"
-          "mul r31, r18\n\tadd r20, r0\n\tadc r21, r1\n\tadc r23, r27\n\t"
-          "mul r30, r19\n\tadd r20, r0\n\tadc r21, r1\n\tadc r23, r27\n\tclr __zero_reg__\n\t"
-          "lsl r20\n\trol r21\n\trol r23\n\tlsl r20\n\trol r21\n\trol r23\n\t"
-          "mov r24, r21\n\tmov r25, r23\n\t" FIX_OCT_ASM
-          : "+r"(ry), "+r"(rx), "+r"(rpw), "+r"(rg)
-          : [tab] "i"(k_asin_hbam)
-          : "r0", "r26", "r27", "r30", "r31");
-  return rx;
+/* fix_angle_scaled_bam_c and fix_angle_oct_bam_c as one piece of assembly
+ * on the argument registers: fix_angle_scaled_bam finds the octant (r26),
+ * the smaller component (r25:r24), its 16-bit product with pw (r31:r30)
+ * and bits 14..29 of the product with g (the top word after two left
+ * shifts of bytes 1..3: byte 0 never carries), then runs on into the
+ * second entry point, fix_angle_oct_bam (component r25:r24, octant r22):
+ * one copy of the lookup. Naked, so no C code around it; `used` keeps it
+ * (and so the second entry) when only fix_angle_oct_bam is called. In the
+ * lookup the row after the last is read (and multiplied by a zero
+ * fraction) instead of branching around it. */
+__attribute__((naked, used, noinline)) int16_t fix_angle_scaled_bam(int16_t y, int16_t x, uint16_t pw,
+                                                                     uint16_t g_q14) {
+  (void)y;
+  (void)x;
+  (void)pw;
+  (void)g_q14;
+  __asm__ volatile(
+      "clr r26\n\t"
+      "sbrs r25, 7\n\trjmp 1f\n\tneg r25\n\tneg r24\n\tsbc r25, __zero_reg__\n\tori r26, 4\n"
+      "1:\tsbrs r23, 7\n\trjmp 2f\n\tneg r23\n\tneg r22\n\tsbc r23, __zero_reg__\n\tori r26, 2\n"
+      "2:\tcp r22, r24\n\tcpc r23, r25\n\tbrsh 3f\n\tmovw r24, r22\n\tori r26, 1\n"
+      "3:\tmul r24, r20\n\tmovw r30, r0\n\tmul r25, r20\n\tadd r31, r0\n\tmul r24, r21\n\tadd r31, r0\n\t"
+      "clr r27\n\tmul r30, r18\n\tmov r20, r1\n\tmul r31, r19\n\tmov r21, r0\n\tmov r23, r1\n\t"
+      "mul r31, r18\n\tadd r20, r0\n\tadc r21, r1\n\tadc r23, r27\n\t"
+      "mul r30, r19\n\tadd r20, r0\n\tadc r21, r1\n\tadc r23, r27\n\tclr __zero_reg__\n\t"
+      "lsl r20\n\trol r21\n\trol r23\n\tlsl r20\n\trol r21\n\trol r23\n\t"
+      "mov r24, r21\n\tmov r25, r23\n\tmov r22, r26\n"
+      ".global fix_angle_oct_bam\n\t.type fix_angle_oct_bam, @function\n"
+      "fix_angle_oct_bam:\n\t"
+      /* clamp to 0.75, Z = &table[u >> 8], a = t0 + ((t1 - t0) * frac + 128 >> 8) */
+      "cpi r24, 1\n\tldi r18, 0x60\n\tcpc r25, r18\n\tbrlo 4f\n\tldi r24, 0\n\tldi r25, 0x60\n"
+      "4:\tldi r30, lo8(%[tab])\n\tldi r31, hi8(%[tab])\n\t"
+      "add r30, r25\n\tadc r31, __zero_reg__\n\tadd r30, r25\n\tadc r31, __zero_reg__\n\t"
+      "lpm r20, Z+\n\tlpm r21, Z+\n\tlpm r18, Z\n\tsub r18, r20\n\t"
+      "mul r18, r24\n\tlsl r0\n\tadc r20, r1\n\tclr __zero_reg__\n\tadc r21, __zero_reg__\n\t"
+      "movw r24, r20\n\t"
+      /* octant fold; a = 32768 - a is a negation plus 0x80 in the high byte */
+      "sbrs r22, 0\n\trjmp 5f\n\tneg r25\n\tneg r24\n\tsbc r25, __zero_reg__\n\tsubi r25, 0x80\n"
+      "5:\tsubi r24, 0xFF\n\tsbci r25, 0xFF\n\tlsr r25\n\tror r24\n\t"
+      "sbrs r22, 1\n\trjmp 6f\n\tneg r25\n\tneg r24\n\tsbc r25, __zero_reg__\n\tsubi r25, 0x80\n"
+      "6:\tsbrs r22, 2\n\tret\n\tneg r25\n\tneg r24\n\tsbc r25, __zero_reg__\n\tret"
+      :
+      : [tab] "i"(k_asin_hbam)
+      /* Every call-clobbered register, for -fipa-ra (enabled at -Os): it
+       * takes a function's clobbers from its body, and this body is asm. */
+      : "r0", "r18", "r19", "r20", "r21", "r22", "r23", "r24", "r25", "r26", "r27", "r30", "r31");
 }
 #else
 int16_t fix_angle_oct_bam(uint16_t small_q15, uint8_t octant) { return fix_angle_oct_bam_c(small_q15, octant); }

@@ -22,7 +22,8 @@ uint8_t fmt_fixed(char *dst, int32_t v, uint8_t decimals)
 
 uint8_t fmt_i32(char *dst, int32_t v) { return fmt_fixed(dst, v, 0); }
 
-const FLASH char *fmt_next(const FLASH char *s)
+/* Out of line: three list walkers would each carry a copy. */
+__attribute__((noinline)) const FLASH char *fmt_next(const FLASH char *s)
 {
     while (*s++) {
     }

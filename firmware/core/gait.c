@@ -77,7 +77,10 @@ static const FLASH gait_params_t DEFAULTS = {
 
 void gait_defaults(gait_params_t *p) { *p = DEFAULTS; }
 
-static gait_status_t prepare_upto(uint8_t i, uint8_t stage);
+/* The per-leg functions take both the leg's state l = &g.leg[i] and its
+ * index: given only i, avr-gcc recomputes &g.leg[i] (a multiply by the
+ * 60-byte stride) at many uses; 170 bytes less flash. */
+static gait_status_t prepare_upto(leg_state_t *l, uint8_t i, uint8_t stage);
 
 /* The ramp in force at frame k. */
 static const gait_ramp_t *ramp_for(uint32_t k) { return (g.pend_valid && k >= g.pend.k0) ? &g.pend : &g.act; }
@@ -112,7 +115,7 @@ static void schedule(uint32_t ks) {
   uint32_t best_age = 0;
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
     uint32_t age = ks - g.leg[i].k_td;
-    if (i == 0 || age > best_age) {
+    if (age > best_age) { /* unsigned: leg 0 wins a tie at 0 */
       best_age = age;
       oldest = i;
     }
@@ -195,7 +198,7 @@ bool gait_start_step(gait_status_t *result) {
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
     leg_state_t *l = &g.leg[i];
     if (l->next_lo != GAIT_START_FRAMES || l->prepared >= 2) continue;
-    gait_status_t ps = prepare_upto(i, (uint8_t)(l->prepared + 1u));
+    gait_status_t ps = prepare_upto(l, i, (uint8_t)(l->prepared + 1u));
     if (ps == GAIT_OK) return true;
     g.starting = false;
     *result = ps;
@@ -279,8 +282,7 @@ GAIT_O2_END
  *            lift-off up to the support's small joint acceleration over the
  *            frames between).
  * A stage not done in time (start, after a change) is done at lift-off. */
-static gait_status_t prepare_touchdown(uint8_t i) {
-  leg_state_t *l = &g.leg[i];
+static gait_status_t prepare_touchdown(leg_state_t *l, uint8_t i) {
   gait_motion_t m_td = motion_at(l->next_lo + g.timing.swing_frames + 1);
   /* Written in place: on an error the gait halts and the plan is not used. */
   gait_status_t st = gait_from_kin(gait_target(i, g.params.body_height_q4mm, &m_td, g.timing.support_frames,
@@ -293,8 +295,7 @@ static gait_status_t prepare_touchdown(uint8_t i) {
   return st;
 }
 
-static gait_status_t prepare_liftoff(uint8_t i) {
-  leg_state_t *l = &g.leg[i];
+static gait_status_t prepare_liftoff(leg_state_t *l, uint8_t i) {
   kin_vec_q4mm_t f;
   foot_q4(l, l->u.pre.td.z, &f);
   gait_status_t st = gait_from_kin(gait_apex_ik(&f, &l->u.pre.td, g.params.step_height_q4mm, &l->u.pre.q_m));
@@ -305,18 +306,17 @@ static gait_status_t prepare_liftoff(uint8_t i) {
 }
 
 /* Runs the stages of leg i due by now (stage 1 before stage 2). */
-static gait_status_t prepare_upto(uint8_t i, uint8_t stage) {
+static gait_status_t prepare_upto(leg_state_t *l, uint8_t i, uint8_t stage) {
   gait_status_t st = GAIT_OK;
-  if (g.leg[i].prepared < 1 && stage >= 1) st = prepare_touchdown(i);
-  if (st == GAIT_OK && g.leg[i].prepared < 2 && stage >= 2) st = prepare_liftoff(i);
+  if (l->prepared < 1 && stage >= 1) st = prepare_touchdown(l, i);
+  if (st == GAIT_OK && l->prepared < 2 && stage >= 2) st = prepare_liftoff(l, i);
   return st;
 }
 
 /* Lifts leg i off at frame g.k (its joints l->q are the last support
  * frame's) with the prepared plan. */
-static gait_status_t lift_off(uint8_t i) {
-  leg_state_t *l = &g.leg[i];
-  gait_status_t st = prepare_upto(i, 2);
+static gait_status_t lift_off(leg_state_t *l, uint8_t i) {
+  gait_status_t st = prepare_upto(l, i, 2);
   if (st != GAIT_OK) return st;
   const int16_t *a0 = &l->q.t1, *am = &l->u.pre.q_m.t1, *a1 = &l->u.pre.q_td.t1;
   quintic_joint_t sw[3];
@@ -376,8 +376,7 @@ typedef struct {
  * ends, the quintic while it swings (weights shared by legs at the same
  * swing time), else the IK of its support foot moved by this frame's motion. */
 GAIT_COLD_BEGIN
-static gait_status_t leg_joints(uint8_t i, uint32_t k, weights_cache_t *wc) {
-  leg_state_t *l = &g.leg[i];
+static gait_status_t leg_joints(leg_state_t *l, uint8_t i, uint32_t k, weights_cache_t *wc) {
   int16_t *q = &l->q.t1;
   if (l->swinging && k >= l->k_td) {
     l->swinging = false; /* p_q16mm already holds the touch-down point */
@@ -391,11 +390,13 @@ static gait_status_t leg_joints(uint8_t i, uint32_t k, weights_cache_t *wc) {
       wc->k = kk;
       wc->n = l->n_sw;
     }
-    int16_t a[3];
-    quintic_apply3(l->u.sw, &wc->w, a);
-    kin_joints_bam_t qs = {a[0], a[1], a[2]};
-    if (kin_joints_check(&qs) != KIN_OK) return GAIT_ERR_JOINT_LIMIT;
-    l->q = qs;
+    union {
+      int16_t a[3]; /* as quintic_apply3 writes them: no copy */
+      kin_joints_bam_t q;
+    } qs;
+    quintic_apply3(l->u.sw, &wc->w, qs.a);
+    if (kin_joints_check(&qs.q) != KIN_OK) return GAIT_ERR_JOINT_LIMIT;
+    l->q = qs.q;
     return GAIT_OK;
   }
   gait_leg_step(l->p_q16mm, &g.rot, cached_leg_motion(i));
@@ -407,16 +408,15 @@ GAIT_COLD_END
 
 /* Swing preparation and lift-off of leg i (on the ground) at frame k = g.k;
  * *lifted is set when it lifts off. */
-static gait_status_t leg_schedule(uint8_t i, uint32_t k, bool *lifted) {
-  leg_state_t *l = &g.leg[i];
+static gait_status_t leg_schedule(leg_state_t *l, uint8_t i, uint32_t k, bool *lifted) {
   if (k < l->next_lo) {
     uint32_t ahead = prepare_frame(i) - k; /* 0: stage 2 is due, 1: stage 1 */
-    return ahead < 2u ? prepare_upto(i, (uint8_t)(2u - ahead)) : GAIT_OK;
+    return ahead < 2u ? prepare_upto(l, i, (uint8_t)(2u - ahead)) : GAIT_OK;
   }
   if (g.stopping && still_from(k) && at_neutral(i)) {
     l->prepared = 0;
   } else {
-    gait_status_t st = lift_off(i);
+    gait_status_t st = lift_off(l, i);
     if (st != GAIT_OK) return st;
     *lifted = true;
   }
@@ -424,7 +424,8 @@ static gait_status_t leg_schedule(uint8_t i, uint32_t k, bool *lifted) {
   return GAIT_OK;
 }
 
-gait_status_t gait_frame_joints(kin_joints_bam_t q[KIN_NUM_LEGS], gait_events_t *ev) {
+/* Advances the state by one frame; the joints are then g.leg[i].q. */
+static gait_status_t frame_step(gait_events_t *ev) {
   if (!g.walking) return GAIT_ERR_STATE;
   uint32_t k = ++g.k; /* constant for the rest of the frame */
   if (g.pend_valid && k >= g.pend.k0) {
@@ -444,14 +445,14 @@ gait_status_t gait_frame_joints(kin_joints_bam_t q[KIN_NUM_LEGS], gait_events_t 
   wc.k = 0xFFFFu; /* none yet */
   wc.n = 0;
   gait_status_t st = GAIT_OK;
-  for (uint8_t i = 0; i < KIN_NUM_LEGS && st == GAIT_OK; i++) st = leg_joints(i, k, &wc);
+  for (uint8_t i = 0; i < KIN_NUM_LEGS && st == GAIT_OK; i++) st = leg_joints(&g.leg[i], i, k, &wc);
   for (uint8_t i = 0; i < KIN_NUM_LEGS && st == GAIT_OK; i++)
-    if (!g.leg[i].swinging) st = leg_schedule(i, k, &lifted);
+    if (!g.leg[i].swinging) st = leg_schedule(&g.leg[i], i, k, &lifted);
   if (st != GAIT_OK) return fail(st);
 
   uint8_t mask = 0;
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++)
-    if (!g.leg[i].swinging) mask |= (uint8_t)(1u << i);
+  for (uint8_t i = KIN_NUM_LEGS; i-- > 0;) /* leg 0 ends in bit 0: no variable shift */
+    mask = (uint8_t)((mask << 1) | !g.leg[i].swinging);
   g.support_mask = mask;
   if (lifted) g.step++;
   bool stopped = false;
@@ -461,24 +462,31 @@ gait_status_t gait_frame_joints(kin_joints_bam_t q[KIN_NUM_LEGS], gait_events_t 
     g.walking = false;
     g.stopping = false;
   }
-  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) q[i] = g.leg[i].q;
-  if (ev) {
-    ev->phase_changed = lifted;
-    ev->stopped = stopped;
-    ev->step = g.step;
-    ev->support_mask = mask;
-  }
+  ev->phase_changed = lifted;
+  ev->stopped = stopped;
+  ev->step = g.step;
+  ev->support_mask = mask;
   return GAIT_OK;
 }
 
-gait_status_t gait_frame(uint16_t ticks[3 * KIN_NUM_LEGS], gait_events_t *ev) {
-  kin_joints_bam_t q[KIN_NUM_LEGS];
+gait_status_t gait_frame_joints(kin_joints_bam_t q[KIN_NUM_LEGS], gait_events_t *ev) {
   gait_events_t e;
-  gait_status_t st = gait_frame_joints(q, &e);
+  gait_status_t st = frame_step(&e);
+  if (st != GAIT_OK) return st;
+  for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) q[i] = g.leg[i].q;
+  if (ev) *ev = e;
+  return GAIT_OK;
+}
+
+/* Ticks straight from the leg states: no copy of the joints on the
+ * stack, whose frame then stays within the 64 bytes one instruction reaches. */
+gait_status_t gait_frame(uint16_t ticks[3 * KIN_NUM_LEGS], gait_events_t *ev) {
+  gait_events_t e;
+  gait_status_t st = frame_step(&e);
   if (st != GAIT_OK) return st;
   uint16_t t[3 * KIN_NUM_LEGS];
   for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) {
-    kin_status_t ks = kin_joints_to_ticks(i, &q[i], &t[3 * i]);
+    kin_status_t ks = kin_joints_to_ticks(i, &g.leg[i].q, &t[3 * i]);
     if (ks != KIN_OK) return fail(gait_from_kin(ks));
   }
   memcpy(ticks, t, sizeof t);

@@ -22,17 +22,16 @@ static int32_t edge_margin(const kin_vec_q4mm_t *a, const kin_vec_q4mm_t *b) {
   int32_t cross = (int32_t)a->x * b->y - (int32_t)a->y * b->x;
   return cross / (int32_t)len; /* once per support change, not per frame */
 }
-GAIT_O2_END
 
 int16_t gait_support_margin_q4mm(const kin_vec_q4mm_t feet[KIN_NUM_LEGS], uint8_t mask) {
   const kin_vec_q4mm_t *first = 0, *prev = 0;
   uint8_t n = 0;
   int32_t best = INT16_MAX;
   /* Edges between consecutive support feet, then the closing one. */
-  for (uint8_t i = 0; i <= KIN_NUM_LEGS; i++) {
+  for (uint8_t i = 0; i <= KIN_NUM_LEGS; i++, mask >>= 1) { /* bit 0: leg i */
     const kin_vec_q4mm_t *cur = first;
     if (i < KIN_NUM_LEGS) {
-      if (!(mask & (1u << i))) continue;
+      if (!(mask & 1u)) continue;
       cur = &feet[i];
       n++;
     } else if (n < 3) {
@@ -49,6 +48,7 @@ int16_t gait_support_margin_q4mm(const kin_vec_q4mm_t feet[KIN_NUM_LEGS], uint8_
   if (best < INT16_MIN) best = INT16_MIN;
   return (int16_t)best;
 }
+GAIT_O2_END
 
 /* The swing's end rates must be representable (gait_joint_rates), for the
  * support motion m of leg `leg`. */
@@ -182,7 +182,8 @@ static void stability_piece(uint8_t j, uint8_t side, uint8_t part) {
   uint16_t c = (uint16_t)(j * fps + (side ? fps - 1u : 1u));
   uint8_t i0 = part ? KIN_NUM_LEGS / 2u : 0u;
   if (!part) ck.mask = 0;
-  for (uint8_t i = i0; i < i0 + KIN_NUM_LEGS / 2u; i++) {
+  uint8_t bit = part ? (uint8_t)(1u << (KIN_NUM_LEGS / 2u)) : 1u; /* bit of leg i0 */
+  for (uint8_t i = i0; i < i0 + KIN_NUM_LEGS / 2u; i++, bit = (uint8_t)(bit << 1)) {
     uint16_t lo = (uint16_t)(gait_slot(p->type, i) * fps);
     uint16_t since_lo = (uint16_t)((c + cyc - lo) % cyc);
     if (since_lo > 0 && since_lo < t->swing_frames) continue;
@@ -190,7 +191,7 @@ static void stability_piece(uint8_t j, uint8_t side, uint8_t part) {
     kin_vec_q4mm_t n;
     gait_neutral(i, p->body_height_q4mm, &n);
     gait_advance(&n, &ck.m, (int16_t)(s - 2 * (int16_t)tau), &ck.u.feet[i]);
-    ck.mask |= (uint8_t)(1u << i);
+    ck.mask |= bit;
   }
 }
 

@@ -59,13 +59,15 @@ gait_status_t gait_timing(const gait_params_t *p, gait_timing_t *t, gait_motion_
   uint8_t n = N_STEPS[p->type];
   uint32_t num = (uint32_t)p->period_ms * p->frame_hz;
   uint32_t den = 1000u * n;
-  uint32_t fps = (num + den / 2u) / den;
-  if (fps < GAIT_MIN_FRAMES_PER_STEP || fps > GAIT_MAX_FRAMES_PER_STEP) return GAIT_ERR_BAD_PARAM;
+  uint32_t fps32 = (num + den / 2u) / den;
+  if (fps32 < GAIT_MIN_FRAMES_PER_STEP || fps32 > GAIT_MAX_FRAMES_PER_STEP) return GAIT_ERR_BAD_PARAM;
+  uint16_t fps = (uint16_t)fps32; /* 16-bit products from here */
+  uint8_t sw = SWING_STEPS[p->type];
   t->n_steps = n;
-  t->swing_steps = SWING_STEPS[p->type];
-  t->frames_per_step = (uint16_t)fps;
-  t->swing_frames = (uint16_t)(fps * t->swing_steps);
-  t->support_frames = (uint16_t)(fps * (n - t->swing_steps));
+  t->swing_steps = sw;
+  t->frames_per_step = fps;
+  t->swing_frames = (uint16_t)(fps * sw);
+  t->support_frames = (uint16_t)(fps * (uint8_t)(n - sw));
   t->cycle_frames = (uint16_t)(fps * n);
   /* Steady motion: the step length over the support phase along the
    * heading, the turn per cycle over the cycle (once per change). */
@@ -251,8 +253,11 @@ kin_status_t gait_target(uint8_t leg_idx, int16_t body_height_q4mm, const gait_m
  * their low bits. */
 static int16_t mid16(int16_t a, int16_t b) { return (int16_t)((a >> 1) + (b >> 1) + (a & b & 1)); }
 
+/* Once per swing and per check: -Os. */
+GAIT_COLD_BEGIN
 kin_status_t gait_apex_ik(const kin_vec_q4mm_t *a, const kin_vec_q4mm_t *b, int16_t height_q4mm,
                           kin_joints_bam_t *q) {
   kin_vec_q4mm_t m = {mid16(a->x, b->x), mid16(a->y, b->y), (int16_t)(a->z + height_q4mm)};
   return kin_leg_ik(&m, q);
 }
+GAIT_COLD_END

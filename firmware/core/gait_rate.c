@@ -34,17 +34,24 @@ bool gait_joint_rates(const kin_joints_bam_t *q, const int32_t p_q16mm[2], const
                       const gait_leg_motion_t *c, uint16_t n_sw, int16_t v_bam[3]) {
   /* Foot displacement over one frame of support, times the swing's frames:
    * the support velocity per unit of swing time, Q7 mm in the leg frame. */
-  int32_t p1[2] = {p_q16mm[0], p_q16mm[1]};
-  gait_leg_step(p1, r, c);
-  int32_t u[2] = {per_swing(p1[0] - p_q16mm[0], n_sw), per_swing(p1[1] - p_q16mm[1], n_sw)};
-  int16_t sa, ca, s2, c2, s23, c23;
-  /* The leg's plane points at t1 in the leg frame: radial and tangential parts. */
-  fix_sincos_q15(q->t1, &sa, &ca);
+  /* Block scopes: their address-taken locals share stack slots, keeping
+   * the frame (with gait_support_rates' inlined around it) within the 64
+   * bytes one instruction reaches. */
+  int32_t rdot, tang;
+  {
+    int32_t p1[2] = {p_q16mm[0], p_q16mm[1]};
+    gait_leg_step(p1, r, c);
+    int32_t u[2] = {per_swing(p1[0] - p_q16mm[0], n_sw), per_swing(p1[1] - p_q16mm[1], n_sw)};
+    /* The leg's plane points at t1 in the leg frame: radial and tangential parts. */
+    int16_t sa, ca;
+    fix_sincos_q15(q->t1, &sa, &ca);
+    rdot = gait_dot_q15(ca, u[0], sa, u[1]);
+    tang = gait_dot_q15(ca, u[1], sa, -u[0]);
+  }
+  int16_t s2, c2, s23, c23;
   fix_sincos_q15(q->t2, &s2, &c2);
   fix_sincos_q15((int16_t)(q->t2 - q->t3), &s23, &c23);
   int32_t s3 = gait_dot_q15(s2, c23, c2, -(int32_t)s23); /* sin(t2 - (t2 - t3)) */
-  int32_t rdot = gait_dot_q15(ca, u[0], sa, u[1]);
-  int32_t tang = gait_dot_q15(ca, u[1], sa, -u[0]);
   int32_t rh = L1_Q4 + gait_dot_q15(L2_Q4, c2, L3_Q4, c23);
   if (rh < MIN_RH_Q4 || s3 < MIN_S3_Q15) return false;
   /* Ground feet (no vertical rate), eq 2 differentiated:

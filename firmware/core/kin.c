@@ -99,9 +99,7 @@ typedef struct {
   int32_t x_q18, y_q18;     /* coxa joint in {B}, at the scale of R^T v */
   int16_t x_q6, y_q6;       /* coxa joint in {B} */
   int16_t cos_q14, sin_q14; /* leg frame yaw */
-  int16_t yaw_bam;
-  int8_t dir[3];
-  int16_t trim_ticks[3];
+  int16_t trim_ticks[3];    /* (the directions are the signs of tick[].k) */
   /* ticks = (k * angle_bam + b) >> 20: direction, scale, centre angle,
    * centre tick, trim and rounding folded at compile time. */
   struct { int16_t k; int32_t b; } tick[3];
@@ -118,13 +116,17 @@ _Static_assert((ROBOT_SERVO_MAX_TICKS + 64.0) * 1048576.0 < 2147483647.0, "tick 
 #define LEG_ROW(idx, name, mx, my, yaw, c, s, id1, id2, id3, d1, d2, d3, tr1, tr2, tr3) \
   {ROUND_I32((mx) * 64.0) * 4096, ROUND_I32((my) * 64.0) * 4096,                        \
    (int16_t)ROUND_I32((mx) * 64.0), (int16_t)ROUND_I32((my) * 64.0),                    \
-   (int16_t)ROUND_I32((c) * 16384.0), (int16_t)ROUND_I32((s) * 16384.0),                \
-   (int16_t)(uint16_t)(uint32_t)ROUND_I32(DEG_BAM(yaw)), {d1, d2, d3}, {tr1, tr2, tr3},  \
+   (int16_t)ROUND_I32((c) * 16384.0), (int16_t)ROUND_I32((s) * 16384.0), {tr1, tr2, tr3}, \
    {{(int16_t)((d1) * TICKS_PER_BAM_Q20), TICK_B(d1, tr1, CENTRE_COXA_BAM)},              \
     {(int16_t)((d2) * TICKS_PER_BAM_Q20), TICK_B(d2, tr2, CENTRE_FEMUR_BAM)},             \
     {(int16_t)((d3) * TICKS_PER_BAM_Q20), TICK_B(d3, tr3, CENTRE_TIBIA_BAM)}}},
 
 static FIX_ROM leg_desc_t k_legs[KIN_NUM_LEGS] = {ROBOT_LEGS(LEG_ROW)};
+
+/* Leg frame yaws, for kin_leg_mount only: a table of their own, which the
+ * linker drops when nothing asks for a mount. */
+#define LEG_YAW(idx, name, mx, my, yaw, ...) (int16_t)(uint16_t)(uint32_t)ROUND_I32(DEG_BAM(yaw)),
+static FIX_ROM int16_t k_leg_yaw_bam[KIN_NUM_LEGS] = {ROBOT_LEGS(LEG_YAW)};
 
 
 /* ---- helpers ------------------------------------------------------------ */
@@ -667,17 +669,17 @@ _Static_assert(offsetof(leg_desc_t, x_q18) == 0 && offsetof(leg_desc_t, y_q18) =
 
 /* ACC (r24..r27) = a * b, ACC += a * b: signed 16 x 16 products, operands
  * in r16..r23 (MULS/MULSU); the cross terms are sign-extended into byte 3
- * through the carry MULSU leaves. %[z] holds 0. */
+ * through the carry MULSU leaves. r15 holds 0. */
 #define B2L_MUL(aL, aH, bL, bH)                                                 \
   "muls " aH ", " bH "\n\tmovw r26, r0\n\t"                                     \
   "mul " aL ", " bL "\n\tmovw r24, r0\n\t"                                      \
-  "mulsu " aH ", " bL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t" \
-  "mulsu " bH ", " aL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t"
+  "mulsu " aH ", " bL "\n\tsbc r27, r15\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, r15\n\t" \
+  "mulsu " bH ", " aL "\n\tsbc r27, r15\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, r15\n\t"
 #define B2L_MAC(aL, aH, bL, bH)                                                 \
   "muls " aH ", " bH "\n\tadd r26, r0\n\tadc r27, r1\n\t"                       \
-  "mul " aL ", " bL "\n\tadd r24, r0\n\tadc r25, r1\n\tadc r26, %[z]\n\tadc r27, %[z]\n\t" \
-  "mulsu " aH ", " bL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t" \
-  "mulsu " bH ", " aL "\n\tsbc r27, %[z]\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, %[z]\n\t"
+  "mul " aL ", " bL "\n\tadd r24, r0\n\tadc r25, r1\n\tadc r26, r15\n\tadc r27, r15\n\t" \
+  "mulsu " aH ", " bL "\n\tsbc r27, r15\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, r15\n\t" \
+  "mulsu " bH ", " aL "\n\tsbc r27, r15\n\tadd r25, r0\n\tadc r26, r1\n\tadc r27, r15\n\t"
 /* One left shift of ACC bytes 1..3; a sign change (V) means the value does
  * not fit: out of reach (jump to fail label L). */
 #define B2L_SHL_CHECK(L) "lsl r25\n\trol r26\n\trol r27\n\tbrvc 1f\n\trjmp " L "\n1:\n\t"
@@ -690,42 +692,46 @@ _Static_assert(offsetof(leg_desc_t, x_q18) == 0 && offsetof(leg_desc_t, y_q18) =
   "lsl r25\n\trol r26\n\trol r27\n\tlsl r25\n\trol r26\n\trol r27\n\t"                    \
   "lsl r25\n\trol r26\n\trol r27\n\tlsl r25\n\trol r26\n\trol r27\n\t"
 #define B2L_ROUND14(L) "subi r25, 0xE0\n\tsbci r26, 0xFF\n\tsbci r27, 0xFF\n\t" B2L_SHL_CHECK(L) B2L_SHL_CHECK(L)
-#define B2L_COEF(off) "ldd r22, %a[p]+" #off "\n\tldd r23, %a[p]+" #off "+1\n\t"
+#define B2L_COEF(off) "ldd r22, Y+" #off "\n\tldd r23, Y+" #off "+1\n\t"
 
 /* The same transform with every product accumulated in registers (avr-gcc
- * 5.4 spills the C version's sums); dz and dx wait on the stack, and the
- * results leave in Z (lx), X (ly) and r25:r24 (dz), so that almost nothing
- * needs saving. No frame of its own: Y is free for the pose pointer. */
-static __attribute__((noinline)) kin_status_t b2l_q6_avr(const kin_pose_t *p, uint8_t leg_idx,
-                                                        const kin_vec_q4mm_t *foot, int16_t out_q6[3]) {
-  uint16_t zv = (uint16_t)(uintptr_t)&k_legs[leg_idx]; /* in: leg row (flash); out: lx */
-  uint16_t xv = (uint16_t)(uintptr_t)foot;             /* in: foot; out: ly */
-  register int16_t dz __asm__("r24");
-  register uint8_t st __asm__("r23");
-  uint8_t z;
+ * 5.4 spills the C version's sums), as a whole function on the argument
+ * registers (p r25:r24, leg_idx r22, foot r21:r20, out_q6 r19:r18): no C
+ * prologue (-mcall-prologues would save through the shared routine, the
+ * slowest way), only the five registers it uses pushed. Y walks the rows
+ * of R^T; dz and dx wait on the stack; the results leave in Z (lx), X (ly)
+ * and r25:r24 (dz) and are stored through out_q6, popped into Y. noclone:
+ * its callers must use exactly this calling convention. */
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wreturn-type" /* the asm returns, in r24 */
+static __attribute__((naked, noinline, noclone, used)) kin_status_t b2l_q6_avr(const kin_pose_t *p, uint8_t leg_idx,
+                                                                            const kin_vec_q4mm_t *foot,
+                                                                            int16_t out_q6[3]) {
+  (void)p;
+  (void)leg_idx;
+  (void)foot;
+  (void)out_q6;
   __asm__ volatile(
-      "clr %[z]\n\t"
+      "push r15\n\tpush r16\n\tpush r17\n\tpush r28\n\tpush r29\n\tpush r18\n\tpush r19\n\t"
+      "movw r28, r24\n\tmovw r26, r20\n\tclr r15\n\t"
+      /* Z = the leg's row (flash) */
+      "ldi r23, %[rowsz]\n\tmul r22, r23\n\tmovw r30, r0\n\tclr __zero_reg__\n\t"
+      "subi r30, lo8(-(%[legs]))\n\tsbci r31, hi8(-(%[legs]))\n\t"
       /* v = foot - t, 16-bit, overflow (V) is out of reach */
       "ld r16, X+\n\tld r17, X+\n\tld r18, X+\n\tld r19, X+\n\tld r20, X+\n\tld r21, X+\n\t"
       B2L_COEF(18) "sub r16, r22\n\tsbc r17, r23\n\tbrvc 1f\n\trjmp 9f\n1:\n\t"
       B2L_COEF(20) "sub r18, r22\n\tsbc r19, r23\n\tbrvc 1f\n\trjmp 9f\n1:\n\t"
       B2L_COEF(22) "sub r20, r22\n\tsbc r21, r23\n\tbrvc 1f\n\trjmp 9f\n1:\n\t"
       /* row 2: dz, onto the stack */
-      B2L_COEF(12) B2L_MUL("r22", "r23", "r16", "r17")
-      B2L_COEF(14) B2L_MAC("r22", "r23", "r18", "r19")
-      B2L_COEF(16) B2L_MAC("r22", "r23", "r20", "r21")
+      "adiw r28, 12\n\trcall 5f\n\t"
       B2L_ROUND12("9f") "push r26\n\tpush r27\n\t"
       /* row 0 minus the coxa x: dx, onto the stack */
-      B2L_COEF(0) B2L_MUL("r22", "r23", "r16", "r17")
-      B2L_COEF(2) B2L_MAC("r22", "r23", "r18", "r19")
-      B2L_COEF(4) B2L_MAC("r22", "r23", "r20", "r21")
+      "sbiw r28, 12\n\trcall 5f\n\t"
       "lpm r22, Z+\n\tlpm r23, Z+\n\tsub r24, r22\n\tsbc r25, r23\n\t"
       "lpm r22, Z+\n\tlpm r23, Z+\n\tsbc r26, r22\n\tsbc r27, r23\n\t"
       B2L_ROUND12("7f") "push r26\n\tpush r27\n\t"
       /* row 1 minus the coxa y: dy */
-      B2L_COEF(6) B2L_MUL("r22", "r23", "r16", "r17")
-      B2L_COEF(8) B2L_MAC("r22", "r23", "r18", "r19")
-      B2L_COEF(10) B2L_MAC("r22", "r23", "r20", "r21")
+      "adiw r28, 6\n\trcall 5f\n\t"
       "lpm r22, Z+\n\tlpm r23, Z+\n\tsub r24, r22\n\tsbc r25, r23\n\t"
       "lpm r22, Z+\n\tlpm r23, Z+\n\tsbc r26, r22\n\tsbc r27, r23\n\t"
       B2L_ROUND12("6f")
@@ -738,20 +744,24 @@ static __attribute__((noinline)) kin_status_t b2l_q6_avr(const kin_pose_t *p, ui
       B2L_MUL("r20", "r21", "r18", "r19") B2L_MAC("r22", "r23", "r16", "r17")
       B2L_ROUND14("7f") /* ly in X */
       "pop r25\n\tpop r24\n\t" /* dz */
-      "ldi r23, 0\n\trjmp 8f\n"
+      "pop r29\n\tpop r28\n\t" /* out_q6 */
+      "st Y, r30\n\tstd Y+1, r31\n\tstd Y+2, r26\n\tstd Y+3, r27\n\tstd Y+4, r24\n\tstd Y+5, r25\n\t"
+      "ldi r24, %[ok]\n\trjmp 8f\n"
+      /* ACC = the row of R^T at Y times v: one copy for the three rows */
+      "5:\t" B2L_COEF(0) B2L_MUL("r22", "r23", "r16", "r17")
+      B2L_COEF(2) B2L_MAC("r22", "r23", "r18", "r19")
+      B2L_COEF(4) B2L_MAC("r22", "r23", "r20", "r21") "ret\n"
       "6:\n\tpop r0\n\tpop r0\n"
       "7:\n\tpop r0\n\tpop r0\n"
-      "9:\n\tldi r23, 1\n"
-      "8:\n\tclr __zero_reg__"
-      : [st] "=&r"(st), [dz] "=&r"(dz), [z] "=&r"(z), "+x"(xv), "+z"(zv)
-      : [p] "y"(p)
-      : "r0", "r16", "r17", "r18", "r19", "r20", "r21", "r22", "memory");
-  if (st) return KIN_OUT_OF_REACH;
-  out_q6[0] = (int16_t)zv;
-  out_q6[1] = (int16_t)xv;
-  out_q6[2] = dz;
-  return KIN_OK;
+      "9:\n\tpop r0\n\tpop r0\n\tldi r24, %[oor]\n" /* out_q6 dropped, untouched */
+      "8:\n\tclr __zero_reg__\n\tpop r29\n\tpop r28\n\tpop r17\n\tpop r16\n\tpop r15\n\tret"
+      :
+      : [legs] "i"(k_legs), [rowsz] "n"(sizeof(leg_desc_t)), [ok] "n"(KIN_OK), [oor] "n"(KIN_OUT_OF_REACH)
+      /* Every call-clobbered register, for -fipa-ra (enabled at -Os): it
+       * takes a function's clobbers from its body, and this body is asm. */
+      : "r0", "r18", "r19", "r20", "r21", "r22", "r23", "r24", "r25", "r26", "r27", "r30", "r31", "memory");
 }
+#pragma GCC diagnostic pop
 
 kin_status_t kin_b2l_q6_fast(const kin_pose_t *p, uint8_t leg_idx, const kin_vec_q4mm_t *foot, int16_t out_q6[3]) {
   return b2l_q6_avr(p, leg_idx, foot, out_q6);
@@ -863,6 +873,27 @@ kin_status_t kin_leg_ticks_fast(uint8_t leg_idx, const kin_joints_bam_t *q, uint
   return KIN_OK;
 }
 #define leg_ticks kin_leg_ticks_fast
+
+/* The same arithmetic as a loop over the three servos, each tick stored as
+ * it comes (no range result): for callers whose angles cannot map outside
+ * the servo range. The firmware links only this one (kin_frame, which
+ * keeps the unrolled kin_leg_ticks_fast, is the bench's): 154 bytes less,
+ * and no slower, as there is no range result to test and copy. */
+static void leg_ticks_loop(uint8_t leg_idx, const kin_joints_bam_t *q, uint16_t ticks[3]) {
+  uint16_t zp = (uint16_t)(uintptr_t)&k_legs[leg_idx].tick[0];
+  const kin_joints_bam_t *xp = q;
+  uint16_t *yp = ticks;
+  uint16_t h, a, k;
+  uint8_t b0, b1, z, bad, n = 3;
+  __asm__ volatile("clr %[z]\n"
+                   "0:\t" TICK_ASM("h") "st %a[y]+, %A[h]\n\tst %a[y]+, %B[h]\n\tdec %[n]\n\tbrne 0b\n\t"
+                   "clr __zero_reg__"
+                   : [h] "=&r"(h), [a] "=&a"(a), [k] "=&a"(k), [b0] "=&r"(b0), [b1] "=&r"(b1), [z] "=&r"(z),
+                     [bad] "=&r"(bad), [n] "+r"(n), "+x"(xp), "+z"(zp), [y] "+b"(yp)
+                   :
+                   : "r0", "memory");
+}
+#define leg_ticks_in_range leg_ticks_loop
 #else
 #if FIX_AVR_ASM
 kin_status_t kin_leg_ticks_fast(uint8_t leg_idx, const kin_joints_bam_t *q, uint16_t ticks[3]) {
@@ -870,15 +901,40 @@ kin_status_t kin_leg_ticks_fast(uint8_t leg_idx, const kin_joints_bam_t *q, uint
 }
 #endif
 #define leg_ticks kin_leg_ticks_c
+#define leg_ticks_in_range(i, q, t) ((void)kin_leg_ticks_c(i, q, t))
 #endif
+
+/* Whether every angle inside a joint's limits maps to a tick inside the
+ * servo range (tick_of is monotonic: the two limits decide), for every
+ * servo of robot_config.h: a compile-time constant. Then a frame whose IK
+ * succeeded cannot fail on ticks, and kin_frame writes them in place. */
+#define TICK_X(d, tr, centre, a) \
+  ((int64_t)(int16_t)((d) * TICKS_PER_BAM_Q20) * (int64_t)(a) + (int64_t)TICK_B(d, tr, centre))
+#define TICK_IN(d, tr, centre, a)                                          \
+  (TICK_X(d, tr, centre, a) >= (int64_t)ROBOT_SERVO_MIN_TICKS * 1048576 && \
+   TICK_X(d, tr, centre, a) < ((int64_t)ROBOT_SERVO_MAX_TICKS + 1) * 1048576)
+#define JOINT_TICKS_IN(d, tr, centre, lo, hi) (TICK_IN(d, tr, centre, lo) && TICK_IN(d, tr, centre, hi))
+#define LEG_TICKS_IN(idx, name, mx, my, yaw, c, s, id1, id2, id3, d1, d2, d3, tr1, tr2, tr3) \
+  &&JOINT_TICKS_IN(d1, tr1, CENTRE_COXA_BAM, COXA_MIN_BAM, COXA_MAX_BAM) &&                  \
+      JOINT_TICKS_IN(d2, tr2, CENTRE_FEMUR_BAM, FEMUR_MIN_BAM, FEMUR_MAX_BAM) &&             \
+      JOINT_TICKS_IN(d3, tr3, CENTRE_TIBIA_BAM, TIBIA_MIN_BAM, TIBIA_MAX_BAM)
+#define TICKS_ALWAYS_IN_RANGE (1 ROBOT_LEGS(LEG_TICKS_IN))
 
 kin_status_t kin_joints_to_ticks(uint8_t leg_idx, const kin_joints_bam_t *q, uint16_t ticks[3]) {
   if (leg_idx >= KIN_NUM_LEGS) return KIN_BAD_ARG;
   if (check_limits(q->t1, q->t2, q->t3) != KIN_OK) return KIN_JOINT_LIMIT;
+  if (TICKS_ALWAYS_IN_RANGE) { /* joints inside their limits: ticks inside the range */
+    leg_ticks_in_range(leg_idx, q, ticks);
+    return KIN_OK;
+  }
   return leg_ticks(leg_idx, q, ticks);
 }
 
-/* One servo's tick -> joint angle (bam), any tick value. */
+/* A servo's direction from its tick slope: negative exactly when the high
+ * byte is (one byte to read). */
+#define DIR_OF(k) ((int8_t)((uint16_t)(k) >> 8))
+
+/* One servo's tick -> joint angle (bam), any tick value (dir: its sign). */
 static __attribute__((noinline)) int16_t tick_angle(uint16_t tick, int16_t trim_ticks, int8_t dir, int16_t centre_bam) {
   int32_t d = (int32_t)tick - ROBOT_SERVO_CENTRE_TICKS - trim_ticks;
   if (dir < 0) d = -d;
@@ -888,9 +944,9 @@ static __attribute__((noinline)) int16_t tick_angle(uint16_t tick, int16_t trim_
 KIN_COLD void kin_ticks_to_joints(uint8_t leg_idx, const uint16_t ticks[3], kin_joints_bam_t *q) {
   if (leg_idx >= KIN_NUM_LEGS) return;
   FIX_ROM leg_desc_t *leg = &k_legs[leg_idx];
-  kin_joints_bam_t r = {tick_angle(ticks[0], leg->trim_ticks[0], leg->dir[0], CENTRE_COXA_BAM),
-                        tick_angle(ticks[1], leg->trim_ticks[1], leg->dir[1], CENTRE_FEMUR_BAM),
-                        tick_angle(ticks[2], leg->trim_ticks[2], leg->dir[2], CENTRE_TIBIA_BAM)};
+  kin_joints_bam_t r = {tick_angle(ticks[0], leg->trim_ticks[0], DIR_OF(leg->tick[0].k), CENTRE_COXA_BAM),
+                        tick_angle(ticks[1], leg->trim_ticks[1], DIR_OF(leg->tick[1].k), CENTRE_FEMUR_BAM),
+                        tick_angle(ticks[2], leg->trim_ticks[2], DIR_OF(leg->tick[2].k), CENTRE_TIBIA_BAM)};
   *q = r;
 }
 
@@ -917,22 +973,6 @@ kin_status_t kin_frame_joints(const kin_pose_t *p, const kin_vec_q4mm_t feet[KIN
   if (st == KIN_OK) memcpy(q, tmp, sizeof tmp);
   return st;
 }
-
-/* Whether every angle inside a joint's limits maps to a tick inside the
- * servo range (tick_of is monotonic: the two limits decide), for every
- * servo of robot_config.h: a compile-time constant. Then a frame whose IK
- * succeeded cannot fail on ticks, and kin_frame writes them in place. */
-#define TICK_X(d, tr, centre, a) \
-  ((int64_t)(int16_t)((d) * TICKS_PER_BAM_Q20) * (int64_t)(a) + (int64_t)TICK_B(d, tr, centre))
-#define TICK_IN(d, tr, centre, a)                                          \
-  (TICK_X(d, tr, centre, a) >= (int64_t)ROBOT_SERVO_MIN_TICKS * 1048576 && \
-   TICK_X(d, tr, centre, a) < ((int64_t)ROBOT_SERVO_MAX_TICKS + 1) * 1048576)
-#define JOINT_TICKS_IN(d, tr, centre, lo, hi) (TICK_IN(d, tr, centre, lo) && TICK_IN(d, tr, centre, hi))
-#define LEG_TICKS_IN(idx, name, mx, my, yaw, c, s, id1, id2, id3, d1, d2, d3, tr1, tr2, tr3) \
-  &&JOINT_TICKS_IN(d1, tr1, CENTRE_COXA_BAM, COXA_MIN_BAM, COXA_MAX_BAM) &&                  \
-      JOINT_TICKS_IN(d2, tr2, CENTRE_FEMUR_BAM, FEMUR_MIN_BAM, FEMUR_MAX_BAM) &&             \
-      JOINT_TICKS_IN(d3, tr3, CENTRE_TIBIA_BAM, TIBIA_MIN_BAM, TIBIA_MAX_BAM)
-#define TICKS_ALWAYS_IN_RANGE (1 ROBOT_LEGS(LEG_TICKS_IN))
 
 kin_status_t kin_frame(const kin_pose_t *p, const kin_vec_q4mm_t feet[KIN_NUM_LEGS],
                        uint16_t ticks[3 * KIN_NUM_LEGS], uint8_t *bad_leg) {
@@ -992,6 +1032,6 @@ KIN_COLD kin_status_t kin_leg_mount(uint8_t leg_idx, kin_vec_q4mm_t *coxa_q4mm, 
   coxa_q4mm->x = q6_to_q4(k_legs[leg_idx].x_q6);
   coxa_q4mm->y = q6_to_q4(k_legs[leg_idx].y_q6);
   coxa_q4mm->z = 0;
-  *yaw_bam = k_legs[leg_idx].yaw_bam;
+  *yaw_bam = k_leg_yaw_bam[leg_idx];
   return KIN_OK;
 }

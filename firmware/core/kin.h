@@ -32,7 +32,7 @@
  *                    (|error| <= 0.51 tick).
  * Cost on the ATmega644P at 16 MHz (bench/10_kinematics.sh): kin_leg_ik
  * about 1,640 cycles (9x the avr-libc float IK), kin_pose_prepare +
- * kin_frame about 15,600 (0.97 ms; the issue's budget is 16,000). On the AVR
+ * kin_frame about 15,760 (0.98 ms; the issue's budget is 16,000). On the AVR
  * the per-frame path is inline assembly (kin.c, fixmath.c), checked bit for
  * bit against the portable C by the bench.
  */

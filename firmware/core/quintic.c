@@ -1,8 +1,10 @@
 /* quintic.c - swing quintics in fixed point (scheme in quintic.h). */
-/* Hot path: under -Os avr-gcc turns constant shifts into bit loops; -O2
- * emits byte moves. */
+/* Built for size, and said so explicitly: the pragma marks every function
+ * -Os, which under LTO also sets how they inline into the gait's -O2 code.
+ * 98 bytes less flash than -O2 (and 150 less than no pragma) for about 110
+ * more cycles per ripple/wave frame (bench/20_gait.sh). */
 #if defined(__AVR__)
-#pragma GCC optimize("O2")
+#pragma GCC optimize("Os")
 #endif
 #include "quintic.h"
 

@@ -20,7 +20,20 @@ typedef struct {
 
 #define RING_INIT(mem) { (mem), (uint8_t)(sizeof(mem) - 1u), 0, 0, 0 }
 
-static inline bool ring_put(ring_t *r, uint8_t b)
+/* On the AVR, put and get are out of line (the compiler keeps them so
+ * anyway) and defined once, in hal_avr.c (RING_DEFINE): a static copy in
+ * each HAL file would cost flash twice. Elsewhere they are static inline. */
+#if defined(__AVR__) && !defined(RING_DEFINE)
+bool ring_put(ring_t *r, uint8_t b);
+int16_t ring_get(ring_t *r);
+#else
+#if defined(__AVR__)
+#define RING_FN
+#else
+#define RING_FN static inline
+#endif
+
+RING_FN bool ring_put(ring_t *r, uint8_t b)
 {
     if ((uint16_t)r->count > r->mask) return false;
     r->buf[r->head] = b;
@@ -29,7 +42,7 @@ static inline bool ring_put(ring_t *r, uint8_t b)
     return true;
 }
 
-static inline int16_t ring_get(ring_t *r)
+RING_FN int16_t ring_get(ring_t *r)
 {
     if (r->count == 0) return -1;
     uint8_t b = r->buf[r->tail];
@@ -37,6 +50,7 @@ static inline int16_t ring_get(ring_t *r)
     r->count--;
     return b;
 }
+#endif
 
 static inline uint16_t ring_free(const ring_t *r) { return (uint16_t)(r->mask + 1u - r->count); }
 static inline uint16_t ring_used(const ring_t *r) { return r->count; }

@@ -67,21 +67,22 @@ uint16_t settings_checksum(const uint8_t *p, uint16_t n)
     return (uint16_t)((b << 8) | a);
 }
 
+/* The EEPROM image; the checksum covers everything before ck. */
 typedef struct {
     uint8_t magic_lo, magic_hi, layout, len;
     settings_t s;
-} image_head_t;
+    uint8_t ck[2];
+} image_t;
+#define IMAGE_SUMMED offsetof(image_t, ck)
 
 bool settings_load(void)
 {
-    image_head_t img;
-    uint8_t ck[2];
+    image_t img;
     hal_eeprom_read(SETTINGS_EEPROM_ADDR, &img, sizeof img);
-    hal_eeprom_read(SETTINGS_EEPROM_ADDR + sizeof img, ck, 2);
-    uint16_t want = settings_checksum((const uint8_t *)&img, sizeof img);
+    uint16_t want = settings_checksum((const uint8_t *)&img, IMAGE_SUMMED);
     bool good = img.magic_lo == (SETTINGS_MAGIC & 0xFFu) && img.magic_hi == (SETTINGS_MAGIC >> 8) &&
                 img.layout == SETTINGS_LAYOUT && img.len == sizeof(settings_t) &&
-                ck[0] == (uint8_t)want && ck[1] == (uint8_t)(want >> 8);
+                img.ck[0] == (uint8_t)want && img.ck[1] == (uint8_t)(want >> 8);
     /* A good image is still range-checked field by field through settings_set. */
     settings_defaults(&g_settings);
     for (uint8_t i = 0; good && i < SETTINGS_COUNT; i++)
@@ -92,17 +93,17 @@ bool settings_load(void)
 
 void settings_save(void)
 {
-    image_head_t img;
+    image_t img;
     memset(&img, 0, sizeof img);
     img.magic_lo = SETTINGS_MAGIC & 0xFFu;
     img.magic_hi = SETTINGS_MAGIC >> 8;
     img.layout = SETTINGS_LAYOUT;
     img.len = sizeof(settings_t);
     img.s = g_settings;
-    uint16_t ck = settings_checksum((const uint8_t *)&img, sizeof img);
-    uint8_t ckb[2] = {(uint8_t)ck, (uint8_t)(ck >> 8)};
+    uint16_t ck = settings_checksum((const uint8_t *)&img, IMAGE_SUMMED);
+    img.ck[0] = (uint8_t)ck;
+    img.ck[1] = (uint8_t)(ck >> 8);
     hal_eeprom_write(SETTINGS_EEPROM_ADDR, &img, sizeof img);
-    hal_eeprom_write(SETTINGS_EEPROM_ADDR + sizeof img, ckb, 2);
 }
 
 int8_t settings_find(const char *name)
