@@ -876,9 +876,10 @@ kin_status_t kin_leg_ticks_fast(uint8_t leg_idx, const kin_joints_bam_t *q, uint
 
 /* The same arithmetic as a loop over the three servos, each tick stored as
  * it comes (no range result): for callers whose angles cannot map outside
- * the servo range. The firmware links only this one (kin_frame, which
- * keeps the unrolled kin_leg_ticks_fast, is the bench's): 154 bytes less,
- * and no slower, as there is no range result to test and copy. */
+ * the servo range (TICKS_ALWAYS_IN_RANGE), which is what kin_joints_to_ticks
+ * and kin_frame run; 154 bytes less than the unrolled version, and no
+ * slower, as there is no range result to test and copy. The unrolled
+ * kin_leg_ticks_fast is the range-checking fallback. */
 static void leg_ticks_loop(uint8_t leg_idx, const kin_joints_bam_t *q, uint16_t ticks[3]) {
   uint16_t zp = (uint16_t)(uintptr_t)&k_legs[leg_idx].tick[0];
   const kin_joints_bam_t *xp = q;
@@ -981,8 +982,8 @@ kin_status_t kin_frame(const kin_pose_t *p, const kin_vec_q4mm_t feet[KIN_NUM_LE
   kin_joints_bam_t q[KIN_NUM_LEGS];
   kin_status_t st = frame_ik(p, feet, q, bad_leg);
   if (st != KIN_OK) return st;
-  if (TICKS_ALWAYS_IN_RANGE) {
-    for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) (void)leg_ticks(i, &q[i], &ticks[3 * i]);
+  if (TICKS_ALWAYS_IN_RANGE) { /* the firmware's own path (kin_joints_to_ticks) */
+    for (uint8_t i = 0; i < KIN_NUM_LEGS; i++) leg_ticks_in_range(i, &q[i], &ticks[3 * i]);
     return KIN_OK;
   }
   uint16_t tmp[3 * KIN_NUM_LEGS];

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import robot as robot_mod
+from .kinematics import leg_fk
 
 #: Samples per chunk: keeps the temporaries of one pass in cache.
 _CHUNK = 1 << 15
@@ -263,12 +264,7 @@ def gravity_torques(model: LegModel, q_rad) -> np.ndarray:
 
 def foot_position(model: LegModel, q_rad) -> np.ndarray:
     """Foot in leg frame {0}, m (eq 2)."""
-    q = _as_samples(q_rad, "q_rad")
-    c1, s1 = np.cos(q[:, 0]), np.sin(q[:, 0])
-    q23 = q[:, 1] - q[:, 2]
-    _, lc, lf, lt = model.a_m
-    r = lc + lf * np.cos(q[:, 1]) + lt * np.cos(q23)
-    p = np.stack((c1 * r, s1 * r, lf * np.sin(q[:, 1]) + lt * np.sin(q23)), axis=1)
+    p = leg_fk(model.a_m[1:], _as_samples(q_rad, "q_rad"))
     return p[0] if np.ndim(q_rad) == 1 else p
 
 

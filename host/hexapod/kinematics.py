@@ -67,6 +67,18 @@ class IkResult:
         return self.status == OK
 
 
+def leg_fk(lengths, q_rad) -> np.ndarray:
+    """Eq 2 for link lengths (coxa, femur, tibia) in any unit and the paper's
+    joint angles in radians ((..., 3)): the foot in the leg frame {0}, in
+    the unit of the lengths."""
+    l1, l2, l3 = lengths
+    q = np.asarray(q_rad, dtype=float)
+    t1, t2, t23 = q[..., 0], q[..., 1], q[..., 1] - q[..., 2]
+    rho = l1 + l2 * np.cos(t2) + l3 * np.cos(t23)
+    z = l2 * np.sin(t2) + l3 * np.sin(t23)
+    return np.stack([np.cos(t1) * rho, np.sin(t1) * rho, z], axis=-1)
+
+
 class Kinematics:
     """Reference kinematics for one robot description."""
 
@@ -96,11 +108,7 @@ class Kinematics:
 
     def fk(self, angles_deg) -> np.ndarray:
         """Eq 2: joint angles (deg, (..., 3)) -> foot in the leg frame (mm)."""
-        q = np.radians(np.asarray(angles_deg, dtype=float))
-        t1, t2, t3 = q[..., 0], q[..., 1], q[..., 2]
-        rho = self.coxa_mm + self.femur_mm * np.cos(t2) + self.tibia_mm * np.cos(t2 - t3)
-        z = self.femur_mm * np.sin(t2) + self.tibia_mm * np.sin(t2 - t3)
-        return np.stack([np.cos(t1) * rho, np.sin(t1) * rho, z], axis=-1)
+        return leg_fk((self.coxa_mm, self.femur_mm, self.tibia_mm), np.radians(np.asarray(angles_deg, dtype=float)))
 
     def within_limits(self, angles_deg) -> np.ndarray:
         q = np.asarray(angles_deg, dtype=float)

@@ -23,9 +23,9 @@ def _run_program(name: str, timeout_s: float = 10.0) -> list[str]:
             end = time.monotonic() + timeout_s
             while b"done" not in buf and time.monotonic() < end:
                 buf += ser.read(256)
-    lines = buf.decode(errors="replace").split()
+    lines = [ln.strip() for ln in buf.decode(errors="replace").splitlines()]
     assert "done" in lines, f"{name} did not finish: {buf!r}"
-    return buf.decode(errors="replace").splitlines()
+    return lines
 
 
 def test_tx_complete_flag_interrupts_when_enabled_late():
@@ -34,6 +34,6 @@ def test_tx_complete_flag_interrupts_when_enabled_late():
     The bus driver enables TXCIE1 after writing the last byte of a packet;
     without this the bus would stay in transmit mode whenever the byte ended
     first, and every servo would look lost."""
-    lines = [ln.strip() for ln in _run_program("emutest_txc")]
+    lines = _run_program("emutest_txc")
     assert "txc1 isr=1" in lines, lines
     assert "txc0 isr=1" in lines, lines
